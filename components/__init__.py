@@ -1,0 +1,1 @@
+"""railrough physics: track dynamics, rolling contact and wear (numpy/scipy only)."""

@@ -1,0 +1,171 @@
+"""Stationary receptances of the periodically supported rail, exactly.
+
+Transfer-matrix (Floquet/Bloch) method: the rail is cut at the load point;
+each half is a semi-infinite periodic structure whose state must lie in the
+span of the two Bloch waves that decay away from the load.  The Bloch waves
+are the eigenvectors of the transfer matrix over one period started at the
+load point.  No truncation of the track is made, and ``omega = 0`` (the
+static deflection) is included.
+
+State vector ``y = [w, psi, M, Q]`` (deflection, section rotation, bending
+moment, shear force) of a Timoshenko beam with ``Q = kGA (w' - psi)`` and
+``M = EI psi'``: ``w' = psi + Q/kGA``, ``psi' = M/EI``,
+``M' = -Q - rhoI w^2 psi``, ``Q' = -rhoA w^2 w - p``.  A point load ``P`` makes
+``Q`` jump by ``-P``; a support makes it jump by ``+k_s w``.
+
+References
+----------
+Sheng, Jones, Thompson, J. Sound Vib. 282 (2005) 125-149;
+Mead, J. Sound Vib. 190 (1996) 495-524 (wave propagation in periodic structures).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import expm
+
+from .track import TrackModel
+
+__all__ = [
+    "rail_receptance",
+    "bloch_wavenumbers",
+    "wheel_receptance",
+    "contact_spring_receptance",
+]
+
+
+def _scaled_field_matrix(model: TrackModel, omega: np.ndarray) -> np.ndarray:
+    """First-order system matrix in scaled state ``[w, L psi, L^2 M/EI0, L^3 Q/EI0]``."""
+    EI, kGA = model.beam_moduli(omega)
+    L, EI0 = model.spacing, model.EI
+    w2 = omega**2
+    A = np.zeros(omega.shape + (4, 4), dtype=complex)
+    s = np.array([1.0, L, L * L / EI0, L**3 / EI0])
+    # A_hat = S A S^-1, entries A_ij * s_i / s_j.
+    A[..., 0, 1] = 1.0 * s[0] / s[1]
+    A[..., 0, 3] = (1.0 / kGA) * s[0] / s[3]
+    A[..., 1, 2] = (1.0 / EI) * s[1] / s[2]
+    A[..., 2, 1] = -model.rhoI * w2 * s[2] / s[1]
+    A[..., 2, 3] = -1.0 * s[2] / s[3]
+    A[..., 3, 0] = -model.rhoA * w2 * s[3] / s[0]
+    return A
+
+
+class _Transfer:
+    """Scaled transfer matrices of one frequency array (vectorised)."""
+
+    def __init__(self, model: TrackModel, omega):
+        self.model = model
+        self.omega = np.atleast_1d(np.asarray(omega, dtype=float))
+        self.A = _scaled_field_matrix(model, self.omega)
+        ks = model.support_stiffness(self.omega)
+        self.S = np.broadcast_to(np.eye(4, dtype=complex), self.omega.shape + (4, 4)).copy()
+        self.S[..., 3, 0] = ks * model.spacing**3 / model.EI
+        self.q_scale = model.spacing**3 / model.EI
+
+    def field(self, length: float) -> np.ndarray:
+        if length == 0.0:
+            return np.broadcast_to(np.eye(4, dtype=complex), self.A.shape).copy()
+        return expm(self.A * length)
+
+    def period(self, x0: float) -> np.ndarray:
+        """Map of the state over one period started just right of ``x0`` in ``[0, L)``."""
+        return self.field(x0) @ self.S @ self.field(self.model.spacing - x0)
+
+    def propagate(self, y: np.ndarray, x_from: float, x_to: float) -> np.ndarray:
+        """Carry a state from ``x_from`` to ``x_to`` (either direction) across supports."""
+        L = self.model.spacing
+        if x_to == x_from:
+            return y
+        forward = x_to > x_from
+        Sinv = self.S.copy()
+        Sinv[..., 3, 0] *= -1
+        x = x_from
+        while (x_to - x) * (1 if forward else -1) > 1e-15:
+            if forward:
+                nxt = (np.floor(x / L + 1e-12) + 1) * L
+                step = min(nxt, x_to)
+                y = np.einsum("...ij,...j->...i", self.field(step - x), y)
+                if step == nxt and step < x_to:
+                    y = np.einsum("...ij,...j->...i", self.S, y)
+            else:
+                nxt = (np.ceil(x / L - 1e-12) - 1) * L
+                step = max(nxt, x_to)
+                y = np.einsum("...ij,...j->...i", self.field(step - x), y)
+                if step == nxt and step > x_to:
+                    y = np.einsum("...ij,...j->...i", Sinv, y)
+            x = step
+        return y
+
+
+def _split_bloch(M: np.ndarray):
+    lam, vec = np.linalg.eig(M)
+    order = np.argsort(np.abs(lam), axis=-1)
+    lam = np.take_along_axis(lam, order, axis=-1)
+    vec = np.take_along_axis(vec, order[..., None, :], axis=-1)
+    return lam, vec[..., :, :2], vec[..., :, 2:]
+
+
+def rail_receptance(model: TrackModel, omega, x_load: float, x_response=None) -> np.ndarray:
+    """Receptance of the rail to a stationary harmonic point load [m/N].
+
+    Parameters
+    ----------
+    model : TrackModel
+    omega : array_like
+        Angular frequencies [rad/s]; ``0`` gives the static flexibility.
+    x_load : float
+        Load position in the bay, ``0 <= x_load < L`` (0 is above a sleeper).
+    x_response : float, optional
+        Response position (any real ``x``); default the load point.
+
+    Returns
+    -------
+    ndarray of complex
+        ``w(x_response) / P`` for each frequency.
+    """
+    L = model.spacing
+    if not 0.0 <= x_load < L:
+        raise ValueError(f"x_load = {x_load!r}: must lie in [0, {L:g}) (one sleeper bay)")
+    tr = _Transfer(model, omega)
+    _, decaying, growing = _split_bloch(tr.period(x_load))
+    # [decaying, -growing] c = jump of the state across the load (Q by -P, P = 1).
+    lhs = np.concatenate([decaying, -growing], axis=-1)
+    rhs = np.zeros(tr.omega.shape + (4,), dtype=complex)
+    rhs[..., 3] = -tr.q_scale
+    c = np.linalg.solve(lhs, rhs[..., None])[..., 0]
+    right = np.einsum("...ij,...j->...i", decaying, c[..., :2])
+    if x_response is None or x_response == x_load:
+        out = right[..., 0]
+    elif x_response > x_load:
+        out = tr.propagate(right, x_load, x_response)[..., 0]
+    else:
+        left = np.einsum("...ij,...j->...i", growing, c[..., 2:])
+        out = tr.propagate(left, x_load, x_response)[..., 0]
+    return out.reshape(np.shape(omega)) if np.ndim(omega) else out[0]
+
+
+def bloch_wavenumbers(model: TrackModel, omega) -> np.ndarray:
+    """Complex Bloch wavenumbers of the two waves decaying in +x.
+
+    From the eigenvalues ``lambda = exp(i q L)`` (``|lambda| < 1``, so
+    ``Im q > 0``) of the transfer matrix over one period.
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+    """
+    tr = _Transfer(model, omega)
+    lam, _, _ = _split_bloch(tr.period(0.0))
+    return -1j * np.log(lam[..., :2]) / model.spacing
+
+
+def wheel_receptance(mass: float, omega) -> np.ndarray:
+    """Receptance of a rigid wheel mass, ``-1/(M omega^2)`` [m/N]."""
+    omega = np.asarray(omega, dtype=float)
+    return -1.0 / (mass * omega**2)
+
+
+def contact_spring_receptance(stiffness: float, omega) -> np.ndarray:
+    """Receptance of the linearised contact spring, ``1/k_H`` at every frequency."""
+    return np.full(np.shape(omega), 1.0 / stiffness, dtype=complex)

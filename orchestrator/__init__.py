@@ -1,0 +1,1 @@
+"""The co-simulation master, system description, results and the ``railrough`` CLI."""

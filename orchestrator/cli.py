@@ -1,0 +1,47 @@
+"""The ``railrough`` command line.
+
+Every module in :mod:`orchestrator.commands` contributes one subcommand by a
+``register(subparsers)`` function that adds its parser and sets ``func`` (a
+callable taking the parsed namespace and returning the exit code).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import pkgutil
+import sys
+
+from . import commands
+
+EPILOG = """examples:
+  railrough paper fig2 --out out/          reproduce Fig. 2 of the paper
+  railrough validate scenario.toml         check a scenario file
+"""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="railrough",
+        description="Rail roughness and corrugation growth by co-simulation.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda i: i.name):
+        module = importlib.import_module(f"{commands.__name__}.{info.name}")
+        module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

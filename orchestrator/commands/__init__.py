@@ -1,0 +1,1 @@
+"""Subcommands of ``railrough``: each module defines ``register(subparsers)``."""

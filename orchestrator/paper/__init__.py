@@ -1,0 +1,1 @@
+"""Reproductions of the figures of Sheng et al., J. Sound Vib. 293 (2006)."""
