@@ -1,0 +1,507 @@
+"""Rail roughness state, spectra and initial profiles (Sheng et al. 2006, Sec. 4).
+
+The roughness ``r(x)`` is sampled on one sleeper bay ``0 <= x < L`` at ``N``
+equally spaced points ``x_i = i L / N`` and is periodic in ``L`` (the paper's
+assumption).  Heights are in metres; positive ``r`` is material above the mean
+rail surface.
+
+Growth
+    A block of ``h`` passages with a wear depth per passage ``w(x)`` changes the
+    profile to ``r - h w`` and the mean is then removed, as in the paper
+    ("the mean wear of the rail has been removed from these results",
+    Sec. 4.1): :func:`integrate_block`.
+
+Spectra
+    Harmonic ``n`` of the bay has the wavenumber ``k_n = 2 pi n / L`` (rad/m)
+    and the wavelength ``L / n``.  Writing the profile as
+    ``r(x) = mean + sum_{n>=1} |r_n| cos(k_n x + phi_n)``, :func:`harmonic_spectrum`
+    returns the one-sided amplitude ``|r_n|`` and the level
+    ``20 lg(|r_n| / 1 um)`` (Figs. 6-8 of the paper).
+
+    One-third-octave band levels in the style of EN 15610:2009 are
+    ``L_j = 10 lg(r_rms,j^2 / r0^2)``, ``r0 = 1 um``, where ``r_rms,j^2`` is the
+    mean-square roughness of the harmonics in band ``j``.  Band ``j`` has the
+    centre wavenumber (in cycles per metre, i.e. inverse wavelength)
+    ``f_j = 10^(j/10) 1/m`` and the edges ``10^((j - 1/2)/10)`` (inclusive) and
+    ``10^((j + 1/2)/10)`` (exclusive); harmonic ``n`` belongs to the band that
+    contains ``n / L``.  The nominal wavelengths of EN 15610 / ISO 3095
+    (40 cm, 31.5 cm, ... ) are the rounded ``1 / f_j``: 40 cm is ``j = 4``.
+    Because the bands tile the axis, the band mean squares add up to the
+    mean-square of the profile about its mean (Parseval).
+
+Initial roughness
+    Smooth (zero), a profile from a CSV file (periodically interpolated onto the
+    grid), or a random profile whose band levels equal prescribed levels
+    exactly (seeded, reproducible): :func:`initial_roughness`.
+
+References
+----------
+X. Sheng, D.J. Thompson, C.J.C. Jones, G. Xie, S.D. Iwnicki, P. Allen,
+S.S. Hsu, "Simulations of roughness initiation and growth on railway rails",
+J. Sound Vib. 293 (2006) 819-829.
+EN 15610:2009, Railway applications - Noise emission - Rail roughness
+measurement related to rolling noise generation.
+ISO 3095:2013, Acoustics - Railway applications - Measurement of noise emitted
+by railbound vehicles (Fig. 2, limit spectrum of rail roughness).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+__all__ = [
+    "R0_M",
+    "LEVEL_FLOOR_DB",
+    "Spectrum",
+    "BandLevels",
+    "RoughnessState",
+    "remove_mean",
+    "integrate_block",
+    "harmonic_spectrum",
+    "band_edges",
+    "band_centre",
+    "band_of_harmonics",
+    "band_levels",
+    "rms",
+    "iso3095_limit",
+    "iso3095_limit_for_bands",
+    "smooth_profile",
+    "profile_from_csv",
+    "random_profile",
+    "initial_roughness",
+    "grid",
+]
+
+#: Reference roughness of the level scale, 1 um (EN 15610).
+R0_M = 1.0e-6
+#: Level reported for a band (or harmonic) without any roughness energy.
+LEVEL_FLOOR_DB = -200.0
+
+
+def grid(points: int, length_m: float) -> np.ndarray:
+    """The positions ``x_i = i L / N``, ``i = 0 .. N-1`` (m)."""
+    return np.arange(points) * (length_m / points)
+
+
+def _as_profile(roughness: Any, name: str = "roughness") -> np.ndarray:
+    r = np.asarray(roughness, dtype=float)
+    if r.ndim != 1 or r.size < 2:
+        raise ValueError(f"{name}: expected a 1-D array of at least 2 points, got shape {r.shape}")
+    bad = np.flatnonzero(~np.isfinite(r))
+    if bad.size:
+        i = int(bad[0])
+        raise ValueError(f"{name}[{i}] = {float(r[i])!r} is not finite")
+    return r
+
+
+def remove_mean(roughness: Any) -> np.ndarray:
+    """Return the profile minus its mean (a new array)."""
+    r = _as_profile(roughness)
+    return r - r.mean()
+
+
+def integrate_block(roughness: Any, wear: Any, passages: float) -> np.ndarray:
+    """Roughness after a block of ``passages`` passages with constant wear per passage.
+
+    ``r_new = r - h w``, then the mean is removed (paper, Sec. 4.1).
+
+    Parameters
+    ----------
+    roughness : (N,) array
+        Profile at the start of the block [m].
+    wear : (N,) array
+        Rail wear depth per passage [m]; positive removes material.
+    passages : float
+        Block size ``h`` (number of passages, >= 0).
+
+    Returns
+    -------
+    (N,) array
+        The new profile [m], zero mean.
+    """
+    r = _as_profile(roughness)
+    w = _as_profile(wear, "wear")
+    if w.shape != r.shape:
+        raise ValueError(f"wear has {w.size} points, roughness has {r.size}")
+    h = float(passages)
+    if not math.isfinite(h) or h < 0.0:
+        raise ValueError(f"passages = {passages!r}: must be finite and >= 0")
+    new = r - h * w
+    return new - new.mean()
+
+
+def rms(roughness: Any) -> float:
+    """Root-mean-square of the profile about its mean [m]."""
+    r = _as_profile(roughness)
+    return float(np.sqrt(np.mean((r - r.mean()) ** 2)))
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    """Harmonic spectrum of a periodic profile, harmonics ``n = 1 .. N//2``.
+
+    Attributes
+    ----------
+    n : (M,) int array
+        Harmonic numbers.
+    wavenumber_rad_m : (M,) array
+        ``k_n = 2 pi n / L``.
+    wavelength_m : (M,) array
+        ``L / n``.
+    amplitude : (M,) complex array
+        ``r_n`` with ``r(x) = mean + sum Re(r_n e^{i k_n x})``.
+    amplitude_m : (M,) array
+        ``|r_n|`` [m].
+    mean_square_m2 : (M,) array
+        Contribution of each harmonic to the mean square: ``|r_n|^2/2``
+        (``|r_n|^2`` for the Nyquist harmonic of an even grid, whose phase is
+        fixed by the sampling).
+    level_dB : (M,) array
+        ``20 lg(|r_n| / 1 um)``; :data:`LEVEL_FLOOR_DB` where ``r_n = 0``.
+    """
+
+    n: np.ndarray
+    wavenumber_rad_m: np.ndarray
+    wavelength_m: np.ndarray
+    amplitude: np.ndarray
+    amplitude_m: np.ndarray
+    mean_square_m2: np.ndarray
+    level_dB: np.ndarray
+
+
+def _level(power_ratio: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore"):
+        lev = 10.0 * np.log10(power_ratio)
+    return np.where(power_ratio > 0.0, np.maximum(lev, LEVEL_FLOOR_DB), LEVEL_FLOOR_DB)
+
+
+def harmonic_spectrum(roughness: Any, length_m: float) -> Spectrum:
+    """Amplitude and level of every harmonic of the bay (see module notes)."""
+    r = _as_profile(roughness)
+    npts = r.size
+    c = np.fft.rfft(r) / npts
+    n = np.arange(1, c.size)
+    amp = 2.0 * c[1:]
+    ms = 0.5 * np.abs(amp) ** 2
+    if npts % 2 == 0:
+        # Nyquist harmonic: r = |c| cos(pi i) contributes |c|^2 to the mean square.
+        amp[-1] = c[-1]
+        ms[-1] = abs(c[-1]) ** 2
+    absamp = np.abs(amp)
+    return Spectrum(
+        n=n,
+        wavenumber_rad_m=2.0 * np.pi * n / length_m,
+        wavelength_m=length_m / n,
+        amplitude=amp,
+        amplitude_m=absamp,
+        mean_square_m2=ms,
+        level_dB=_level((absamp / R0_M) ** 2),
+    )
+
+
+def band_centre(j: Any) -> np.ndarray:
+    """Centre wavenumber ``10^(j/10)`` of band ``j`` in cycles per metre (1/wavelength)."""
+    return 10.0 ** (np.asarray(j, dtype=float) / 10.0)
+
+
+def band_edges(j: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Lower (inclusive) and upper (exclusive) edges of band ``j`` in cycles per metre."""
+    jj = np.asarray(j, dtype=float)
+    return 10.0 ** ((jj - 0.5) / 10.0), 10.0 ** ((jj + 0.5) / 10.0)
+
+
+def band_of_harmonics(n: Any, length_m: float) -> np.ndarray:
+    """Band index ``j`` of harmonics ``n`` (the band containing ``n / L``)."""
+    f = np.asarray(n, dtype=float) / length_m
+    j = np.floor(10.0 * np.log10(f) + 0.5).astype(int)
+    # Guard the edges against rounding in log10: enforce lo <= f < hi.
+    lo, hi = band_edges(j)
+    j = np.where(f < lo, j - 1, j)
+    lo, hi = band_edges(j)
+    j = np.where(f >= hi, j + 1, j)
+    return j
+
+
+@dataclass(frozen=True)
+class BandLevels:
+    """One-third-octave band levels.
+
+    Attributes
+    ----------
+    j : (B,) int array
+        Band indices; centre ``10^(j/10)`` cycles/m.
+    centre_wavenumber_1_m : (B,) array
+        Centre wavenumber (cycles per metre).
+    centre_wavelength_m : (B,) array
+        ``1 / centre``.
+    mean_square_m2 : (B,) array
+        Mean-square roughness of the harmonics in each band.
+    harmonics : (B,) int array
+        Number of harmonics of the bay inside each band.
+    level_dB : (B,) array
+        ``10 lg(r_rms^2 / r0^2)``; :data:`LEVEL_FLOOR_DB` for a band without energy.
+    """
+
+    j: np.ndarray
+    centre_wavenumber_1_m: np.ndarray
+    centre_wavelength_m: np.ndarray
+    mean_square_m2: np.ndarray
+    harmonics: np.ndarray
+    level_dB: np.ndarray
+
+
+def default_bands(points: int, length_m: float) -> np.ndarray:
+    """The bands covering every harmonic ``n = 1 .. N//2`` of the grid."""
+    jb = band_of_harmonics([1, points // 2], length_m)
+    return np.arange(jb[0], jb[1] + 1)
+
+
+def band_levels(roughness: Any, length_m: float, bands: Sequence[int] | None = None) -> BandLevels:
+    """One-third-octave band levels of a periodic profile (see module notes).
+
+    Parameters
+    ----------
+    roughness : (N,) array
+        Profile [m].
+    length_m : float
+        Period ``L`` [m].
+    bands : sequence of int, optional
+        Band indices ``j``; default: all bands containing harmonics of the grid.
+    """
+    spec = harmonic_spectrum(roughness, length_m)
+    if bands is None:
+        jb = band_of_harmonics([1, int(spec.n[-1])], length_m)
+        j = np.arange(jb[0], jb[1] + 1)
+    else:
+        j = np.asarray(bands, dtype=int)
+    jh = band_of_harmonics(spec.n, length_m)
+    ms = np.zeros(j.size)
+    count = np.zeros(j.size, dtype=int)
+    index = {int(b): i for i, b in enumerate(j)}
+    for jn, m in zip(jh, spec.mean_square_m2):
+        i = index.get(int(jn))
+        if i is not None:
+            ms[i] += m
+            count[i] += 1
+    centre = band_centre(j)
+    return BandLevels(
+        j=j,
+        centre_wavenumber_1_m=centre,
+        centre_wavelength_m=1.0 / centre,
+        mean_square_m2=ms,
+        harmonics=count,
+        level_dB=_level(ms / R0_M**2),
+    )
+
+
+# ------------------------------------------------------------ ISO 3095 ----
+
+def _read_table(text: str) -> list[list[str]]:
+    rows = []
+    for row in csv.reader(io.StringIO(text)):
+        if not row or row[0].lstrip().startswith("#"):
+            continue
+        rows.append([c.strip() for c in row])
+    return rows
+
+
+def iso3095_limit() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The ISO 3095:2013 rail roughness limit (``components/data/iso3095_limit.csv``).
+
+    Returns
+    -------
+    j : (B,) int array
+        Band index (centre ``10^(j/10)`` cycles/m) of each nominal wavelength.
+    wavelength_m : (B,) array
+        Nominal centre wavelength.
+    level_dB : (B,) array
+        Limit level, dB re 1 um.
+    """
+    text = resources.files("components.data").joinpath("iso3095_limit.csv").read_text()
+    rows = _read_table(text)
+    header, data = rows[0], rows[1:]
+    if header[:2] != ["wavelength_cm", "level_dB_re_1um"]:
+        raise ValueError(f"iso3095_limit.csv: unexpected header {header}")
+    lam = np.array([float(r[0]) for r in data]) * 1.0e-2
+    lev = np.array([float(r[1]) for r in data])
+    j = np.rint(10.0 * np.log10(1.0 / lam)).astype(int)
+    return j, lam, lev
+
+
+def iso3095_limit_for_bands(bands: Sequence[int]) -> np.ndarray:
+    """The limit level of each band ``j`` (NaN where ISO 3095 gives none)."""
+    jl, _, lev = iso3095_limit()
+    table = dict(zip(jl.tolist(), lev.tolist()))
+    return np.array([table.get(int(b), np.nan) for b in bands])
+
+
+# ------------------------------------------------------ initial profiles ----
+
+def smooth_profile(points: int) -> np.ndarray:
+    """A perfectly smooth rail: zeros."""
+    return np.zeros(int(points))
+
+
+def profile_from_csv(path: str | Path, points: int, length_m: float) -> np.ndarray:
+    """Read a profile and put it on the grid, mean removed.
+
+    The file holds either one column ``roughness_m`` with exactly ``points``
+    values (at ``x_i = i L / N``), or two columns ``x_m, roughness_m``
+    (any number of rows, positions inside ``[0, L)``), linearly interpolated
+    with period ``L``.  Lines starting with ``#`` are comments; a first row
+    that is not numeric is a header.
+    """
+    rows = _read_table(Path(path).read_text())
+    if rows and not _numeric(rows[0]):
+        rows = rows[1:]
+    if not rows:
+        raise ValueError(f"{path}: no data rows")
+    try:
+        data = np.array([[float(c) for c in r] for r in rows])
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from exc
+    if data.ndim != 2 or data.shape[1] not in (1, 2):
+        raise ValueError(f"{path}: expected 1 or 2 columns")
+    if data.shape[1] == 1:
+        if data.shape[0] != points:
+            raise ValueError(f"{path}: {data.shape[0]} values, the grid has {points} points")
+        return remove_mean(data[:, 0])
+    x, r = data[:, 0], data[:, 1]
+    if np.any(x < 0.0) or np.any(x >= length_m) or np.any(np.diff(x) <= 0.0):
+        raise ValueError(f"{path}: positions must increase strictly inside [0, {length_m}) m")
+    xg = grid(points, length_m)
+    out = np.interp(xg, x, r, period=length_m)
+    return remove_mean(out)
+
+
+def _numeric(row: list[str]) -> bool:
+    try:
+        [float(c) for c in row]
+    except ValueError:
+        return False
+    return True
+
+
+def random_profile(
+    points: int,
+    length_m: float,
+    levels_dB: Mapping[int, float],
+    seed: int,
+) -> np.ndarray:
+    """A random periodic profile whose band levels equal ``levels_dB`` exactly.
+
+    Every harmonic ``1 <= n < N/2`` gets a uniformly random phase and a
+    Rayleigh-distributed amplitude; the amplitudes of each band are then
+    scaled so that the band's mean square equals ``r0^2 10^(L_j/10)``.  Bands
+    not in ``levels_dB`` get no energy.  The Nyquist harmonic is left at zero
+    (its phase is not free).
+
+    Parameters
+    ----------
+    points, length_m : grid
+    levels_dB : mapping of band index ``j`` to level (dB re 1 um)
+    seed : int
+        Seed of :func:`numpy.random.default_rng`; equal seeds give equal profiles.
+
+    Raises
+    ------
+    ValueError
+        If a prescribed band contains no harmonic ``1 <= n < N/2`` of the grid.
+    """
+    rng = np.random.default_rng(int(seed))
+    nmax = (points - 1) // 2
+    n = np.arange(1, nmax + 1)
+    phase = rng.uniform(0.0, 2.0 * np.pi, n.size)
+    amp = rng.rayleigh(1.0, n.size)
+    jn = band_of_harmonics(n, length_m)
+    scaled = np.zeros(n.size)
+    for j, level in levels_dB.items():
+        sel = jn == int(j)
+        if not np.any(sel):
+            raise ValueError(
+                f"band {j} (centre {band_centre(j):.4g} 1/m) contains no harmonic of a "
+                f"{points}-point grid over {length_m} m"
+            )
+        target = R0_M**2 * 10.0 ** (float(level) / 10.0)
+        current = 0.5 * np.sum(amp[sel] ** 2)
+        scaled[sel] = amp[sel] * math.sqrt(target / current)
+    c = np.zeros(points // 2 + 1, dtype=complex)
+    c[1 : nmax + 1] = 0.5 * scaled * np.exp(1j * phase) * points
+    return np.fft.irfft(c, n=points)
+
+
+def initial_roughness(
+    kind: str,
+    points: int,
+    length_m: float,
+    *,
+    file: str | Path | None = None,
+    seed: int = 0,
+    levels_dB: Mapping[int, float] | None = None,
+) -> np.ndarray:
+    """Initial profile by kind: ``"smooth"``, ``"csv"`` (``file``) or ``"random"``.
+
+    For ``"random"`` the band levels default to the ISO 3095 limit
+    (for the bands the grid resolves below the Nyquist harmonic).
+    """
+    if kind == "smooth":
+        return smooth_profile(points)
+    if kind == "csv":
+        if not file:
+            raise ValueError("initial roughness 'csv' needs a file")
+        return profile_from_csv(file, points, length_m)
+    if kind == "random":
+        if levels_dB is None:
+            jl, _, lev = iso3095_limit()
+            nmax = (points - 1) // 2
+            have = set(band_of_harmonics(np.arange(1, nmax + 1), length_m).tolist())
+            levels_dB = {int(j): float(v) for j, v in zip(jl, lev) if int(j) in have}
+        return random_profile(points, length_m, levels_dB, seed)
+    raise ValueError(f"initial roughness kind {kind!r}: must be one of smooth, csv, random")
+
+
+# ----------------------------------------------------------- the state ----
+
+class RoughnessState:
+    """The evolving profile and the passages so far (the store's state).
+
+    Parameters
+    ----------
+    profile : (N,) array
+        Initial profile [m]; its mean is removed.
+    length_m : float
+        Sleeper bay ``L``.
+    passages : float
+        Passages already made (0 for a new rail).
+    """
+
+    def __init__(self, profile: Any, length_m: float, passages: float = 0.0):
+        self.profile = remove_mean(profile)
+        self.length_m = float(length_m)
+        self.passages = float(passages)
+
+    def advance(self, wear: Any, passages: float) -> np.ndarray:
+        """Apply a block of ``passages`` passages with wear per passage ``wear``."""
+        self.profile = integrate_block(self.profile, wear, passages)
+        self.passages += float(passages)
+        return self.profile
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready copy of the state (floats round-trip exactly)."""
+        return {"profile": self.profile.tolist(), "length_m": self.length_m, "passages": self.passages}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "RoughnessState":
+        state = cls.__new__(cls)
+        state.profile = _as_profile(data["profile"], "profile").copy()
+        state.length_m = float(data["length_m"])
+        state.passages = float(data["passages"])
+        return state

@@ -1,0 +1,163 @@
+"""Identities of the roughness state and its spectra (components/roughness.py)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from components import roughness as rg
+from components.creepage import CreepageSchedule
+
+L = 0.6
+N = 600
+
+
+def test_block_integration_is_linear_wear_then_mean_removal():
+    rng = np.random.default_rng(1)
+    r = rng.normal(size=N) * 1e-6
+    w = rng.normal(size=N) * 1e-12 + 3e-12
+    out = rg.integrate_block(r, w, 10_000)
+    expected = r - 1e4 * w
+    expected -= expected.mean()
+    np.testing.assert_allclose(out, expected, rtol=0, atol=1e-20)
+    assert abs(out.mean()) < 1e-20
+
+
+def test_two_half_blocks_equal_one_block_for_the_same_wear():
+    rng = np.random.default_rng(2)
+    r = rng.normal(size=N) * 1e-6
+    w = rng.normal(size=N) * 1e-12
+    one = rg.integrate_block(r, w, 2000)
+    two = rg.integrate_block(rg.integrate_block(r, w, 1000), w, 1000)
+    np.testing.assert_allclose(two, one, rtol=0, atol=1e-18)
+
+
+def test_uniform_wear_changes_nothing():
+    r = rg.remove_mean(np.sin(np.arange(N)))
+    out = rg.integrate_block(r, np.full(N, 5e-9), 1e5)
+    np.testing.assert_allclose(out, r, atol=1e-18)
+
+
+def test_mean_removal_and_state_roundtrip():
+    s = rg.RoughnessState(np.arange(N, dtype=float), L)
+    assert abs(s.profile.mean()) < 1e-12
+    s.advance(np.linspace(0, 1e-9, N), 100.0)
+    t = rg.RoughnessState.from_dict(s.to_dict())
+    assert np.array_equal(t.profile, s.profile) and t.passages == 100.0
+
+
+def test_bad_input_names_index_and_value():
+    w = np.zeros(N)
+    w[7] = np.nan
+    with pytest.raises(ValueError, match=r"wear\[7\] = nan"):
+        rg.integrate_block(np.zeros(N), w, 1.0)
+    with pytest.raises(ValueError, match="passages"):
+        rg.integrate_block(np.zeros(N), np.zeros(N), -1.0)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), npts=st.integers(16, 700))
+def test_parseval_bands_sum_to_mean_square(seed, npts):
+    r = np.random.default_rng(seed).normal(size=npts)
+    bands = rg.band_levels(r, L)
+    total = np.mean((r - r.mean()) ** 2)
+    assert math.isclose(bands.mean_square_m2.sum(), total, rel_tol=1e-12)
+    spec = rg.harmonic_spectrum(r, L)
+    assert math.isclose(spec.mean_square_m2.sum(), total, rel_tol=1e-12)
+    assert bands.harmonics.sum() == npts // 2
+
+
+@pytest.mark.parametrize("n", [1, 3, 17, 60, 299])
+def test_pure_sinusoid_lands_in_its_band_with_its_level(n):
+    amp = 2.5e-6
+    x = rg.grid(N, L)
+    r = amp * np.cos(2 * np.pi * n * x / L + 0.3)
+    spec = rg.harmonic_spectrum(r, L)
+    assert math.isclose(spec.amplitude_m[n - 1], amp, rel_tol=1e-12)
+    assert math.isclose(spec.level_dB[n - 1], 20 * math.log10(amp / 1e-6), rel_tol=1e-12)
+    assert math.isclose(spec.wavenumber_rad_m[n - 1], 2 * math.pi * n / L)
+    bands = rg.band_levels(r, L)
+    j = rg.band_of_harmonics(n, L)
+    lo, hi = rg.band_edges(j)
+    assert lo <= n / L < hi
+    i = int(np.flatnonzero(bands.j == j)[0])
+    # rms of a sinusoid is amp/sqrt(2)
+    assert math.isclose(bands.level_dB[i], 10 * math.log10(amp**2 / 2 / 1e-12), rel_tol=1e-12)
+    others = np.delete(bands.level_dB, i)
+    assert np.all(others < bands.level_dB[i] - 150)
+
+
+def test_nyquist_harmonic_mean_square():
+    r = 1e-6 * (-1.0) ** np.arange(N)
+    spec = rg.harmonic_spectrum(r, L)
+    assert math.isclose(spec.mean_square_m2[-1], 1e-12, rel_tol=1e-12)
+    assert math.isclose(spec.amplitude_m[-1], 1e-6, rel_tol=1e-12)
+
+
+def test_band_convention_matches_en15610_nominal_wavelengths():
+    j, lam, lev = rg.iso3095_limit()
+    assert j[0] == 4 and math.isclose(lam[0], 0.40)  # 40 cm is 10^(4/10) = 2.51 1/m
+    assert j[-1] == 25 and np.all(np.diff(j) == 1)
+    assert np.allclose(1 / rg.band_centre(j), lam, rtol=0.03)
+    assert lev[0] == 17.1 and lev[-1] == -11.0
+    assert np.isnan(rg.iso3095_limit_for_bands([3, 4]))[0]
+    assert rg.iso3095_limit_for_bands([4])[0] == 17.1
+
+
+def test_band_edges_tile_the_axis():
+    lo, hi = rg.band_edges(np.arange(-5, 30))
+    np.testing.assert_allclose(lo[1:], hi[:-1], rtol=1e-15)
+    np.testing.assert_allclose(np.sqrt(lo * hi), rg.band_centre(np.arange(-5, 30)), rtol=1e-14)
+
+
+def test_random_profile_has_exact_band_levels_and_is_reproducible():
+    levels = {5: 10.0, 10: 0.0, 20: -10.0}
+    a = rg.random_profile(N, L, levels, seed=42)
+    b = rg.random_profile(N, L, levels, seed=42)
+    c = rg.random_profile(N, L, levels, seed=43)
+    assert np.array_equal(a, b) and not np.array_equal(a, c)
+    bands = rg.band_levels(a, L, bands=sorted(levels))
+    np.testing.assert_allclose(bands.level_dB, [levels[j] for j in sorted(levels)], atol=1e-9)
+    assert abs(a.mean()) < 1e-18
+    with pytest.raises(ValueError, match="no harmonic"):
+        rg.random_profile(N, L, {0: 0.0}, seed=1)  # 1 1/m < 1/L
+
+
+def test_random_default_is_iso_limit():
+    r = rg.initial_roughness("random", N, L, seed=3)
+    j, _, lev = rg.iso3095_limit()
+    bands = rg.band_levels(r, L, bands=j)
+    ok = bands.harmonics > 0
+    np.testing.assert_allclose(bands.level_dB[ok], lev[ok], atol=1e-9)
+
+
+def test_csv_profiles(tmp_path):
+    x = rg.grid(N, L)
+    r = 1e-6 * np.sin(2 * np.pi * 3 * x / L)
+    one = tmp_path / "one.csv"
+    one.write_text("# profile\nroughness_m\n" + "\n".join(repr(float(v)) for v in r))
+    np.testing.assert_allclose(rg.profile_from_csv(one, N, L), r - r.mean(), atol=1e-21)
+    xs = np.linspace(0, L, 200, endpoint=False)
+    two = tmp_path / "two.csv"
+    two.write_text("x_m,roughness_m\n" + "\n".join(f"{float(a)!r},{float(1e-6 * np.sin(2 * np.pi * 3 * a / L))!r}" for a in xs))
+    got = rg.initial_roughness("csv", N, L, file=two)
+    # linear interpolation error (h k)^2/8 * amplitude, h = 3 mm, k = 31.4 rad/m
+    np.testing.assert_allclose(got, r - r.mean(), atol=1.2e-9)
+    assert np.array_equal(rg.initial_roughness("smooth", N, L), np.zeros(N))
+    with pytest.raises(ValueError, match="grid has 600"):
+        rg.profile_from_csv(one, 599, L)
+
+
+def test_creepage_schedule(tmp_path):
+    c = CreepageSchedule.constant(2, 0.001, 0.0, 0.5)
+    assert np.array_equal(c.at(1e9)["creepage_long"], [0.001, 0.001])
+    f = tmp_path / "s.csv"
+    f.write_text("passages,creepage_long[1],creepage_lat[1],spin[1]\n0,0.001,0,0\n100,0.003,0.001,1\n")
+    prev = CreepageSchedule.from_csv(f, 1)
+    assert prev.at(99)["creepage_long"][0] == 0.001 and prev.at(100)["creepage_long"][0] == 0.003
+    lin = CreepageSchedule.from_csv(f, 1, "linear")
+    assert math.isclose(lin.at(50)["creepage_long"][0], 0.002)
+    assert lin.at(1e6)["spin"][0] == 1.0
+    with pytest.raises(ValueError, match=r"creepage_long\[2\]"):
+        CreepageSchedule.from_csv(f, 2)
