@@ -1,0 +1,426 @@
+"""Frictional-work wear of the rail: one passage of the wheels over a sleeper bay.
+
+Eq. (1)/(2) of Sheng et al. (J. Sound Vib. 293, 2006): the loss of height of
+the rail at x per wheel passage is
+
+    dz(x) = (K / rho) * integral over the passage of |q(x, t) s(x, t)| dt,
+
+K the wear constant [kg/(N m)], rho the rail density, q the tangential
+traction and s the local slip velocity.  In steady rolling the frictional
+power equals ``-V (xi Fx + eta Fy + phi Mz)``; for pure longitudinal
+creepage the wear along a line equals ``(K/rho) |xi|`` times the tangential
+force per unit width on that line (DESIGN.md, section 2).
+
+Three tangential models (``params.contact.model``):
+
+``carter``
+    Quasi-steady: at each wheel position the Hertz line contact with
+    1/R_eff = 1/R_wheel - r''(x), force per width F/(2b), Carter's closed
+    form (:mod:`components.contact.carter`).  Fast default.
+``transient2d``
+    Kalker's transient 2D theory on a rail-fixed grid
+    (:mod:`components.contact.transient2d`), each rail point followed
+    through the varying patch; the non-Hertzian normal solution is used
+    where the roughness is more concave than the wheel.
+``fastsim``
+    The Hertz ellipse (wheel radius, rail transverse radius) and FASTSIM on
+    the centre line y = 0 (:mod:`components.contact.fastsim`), with
+    longitudinal, lateral creepage and spin.
+
+The 2D models use the longitudinal creepage only.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import carter as _carter
+from .elastic import elastic_from_params
+from .fastsim import fastsim
+from .hertz import effective_curvature, hertz_ellipse, hertz_line
+from .nonhertz import line_contact
+from .transient2d import rolling_2d
+
+__all__ = [
+    "MODELS",
+    "passage_wear",
+    "fastsim_wear_rate_map",
+    "steady_contact",
+]
+
+MODELS = ("carter", "transient2d", "fastsim")
+
+#: sub-elements across the patch for the quasi-steady line integrals
+LINE_ELEMENTS = 200
+#: rail points per Hertz half-length of the transient model
+TRANSIENT_POINTS_PER_HALF_LENGTH = 20
+
+
+# ------------------------------------------------------------- inputs -----
+
+def _check_inputs(params, force, roughness, creepage_long, creepage_lat, spin, model):
+    model = params.contact.model if model is None else model
+    if model not in MODELS:
+        raise ValueError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
+    N = int(params.numerics.grid_points)
+    F = np.asarray(force, dtype=float)
+    if F.ndim == 1:
+        F = F[None, :]
+    if F.ndim != 2 or F.shape[1] != N:
+        raise ValueError(f"force: expected shape (wheels, {N}) [N], got {np.shape(force)}")
+    if not np.all(np.isfinite(F)):
+        raise ValueError("force: must be finite")
+    if np.any(F < 0.0):
+        w, i = np.argwhere(F < 0.0)[0]
+        raise ValueError(
+            f"force[{w}, {i}] = {F[w, i]:.6g} N: normal force must be >= 0 "
+            "(allowed range [0, inf); clip a loss of contact to 0)"
+        )
+    r = np.asarray(roughness, dtype=float)
+    if r.shape != (N,):
+        raise ValueError(f"roughness: expected shape ({N},) [m], got {np.shape(roughness)}")
+    if not np.all(np.isfinite(r)):
+        raise ValueError("roughness: must be finite")
+    W = F.shape[0]
+    creep = []
+    for name, v, lim in (("creepage_long", creepage_long, 1.0), ("creepage_lat", creepage_lat, 1.0),
+                         ("spin", spin, 1.0e3)):
+        arr = np.asarray(v, dtype=float)
+        if arr.ndim == 0:
+            arr = np.full(W, float(arr))
+        if arr.shape != (W,):
+            raise ValueError(f"{name}: expected shape ({W},) (one value per wheel), got {np.shape(v)}")
+        if not np.all(np.isfinite(arr)) or np.any(np.abs(arr) > lim):
+            raise ValueError(f"{name} = {arr.tolist()}: allowed range [-{lim:g}, {lim:g}]")
+        creep.append(arr)
+    return model, F, r, creep[0], creep[1], creep[2]
+
+
+def _hertz_positions(params, F_w, kappa, model):
+    """Per-position Hertz parameters for one wheel; kappa = 1/R_eff [1/m]."""
+    el = elastic_from_params(params)
+    on = F_w > 0.0
+    bad = on & ~(kappa > 0.0)
+    if bad.any() and model != "transient2d":
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"roughness: the rail curvature at grid point {i} gives 1/R_eff = {kappa[i]:.4g} 1/m <= 0 "
+            f"(1/R_eff = 1/R_wheel - r''(x)); no Hertzian contact exists there. Use model 'transient2d' "
+            "(non-Hertzian normal contact) or a smoother profile"
+        )
+    return el, on, bad
+
+
+# ------------------------------------------------------------ deposit -----
+
+def _deposit(N, h, k_idx, half_length, elem_wear):
+    """Spread per-position line wear onto the periodic rail grid.
+
+    ``elem_wear[k, e]`` is the wear a rail point receives while it crosses
+    element e (ordered from the trailing edge x = -a_k to the leading edge
+    x = +a_k, equal elements) of the patch of the wheel at grid position
+    ``k_idx[k]``.  The wheel dwells on the cell ``[x_k - h/2, x_k + h/2]``;
+    the rail point at ``x_i = x_k + x'`` therefore receives the integral of
+    the line wear over ``x' in [x_i - x_k - h/2, x_i - x_k + h/2]``.
+    Indices wrap around the bay.
+    """
+    K, n = elem_wear.shape
+    if K == 0:
+        return np.zeros(N)
+    J = int(math.ceil(float(half_length.max()) / h)) + 1
+    j = np.arange(-J, J + 1)
+    edges = (np.arange(-J, J + 2) - 0.5) * h
+    cum = np.concatenate([np.zeros((K, 1)), np.cumsum(elem_wear, axis=1)], axis=1)
+    a = half_length[:, None]
+    t = np.clip((edges[None, :] + a) / (2.0 * a) * n, 0.0, n)
+    i0 = np.minimum(np.floor(t).astype(int), n - 1)
+    frac = t - i0
+    c0 = np.take_along_axis(cum, i0, axis=1)
+    c1 = np.take_along_axis(cum, i0 + 1, axis=1)
+    G = c0 + frac * (c1 - c0)
+    contrib = np.diff(G, axis=1)
+    idx = (k_idx[:, None] + j[None, :]) % N
+    return np.bincount(idx.ravel(), weights=contrib.ravel(), minlength=N)
+
+
+# ------------------------------------------------------------- models -----
+
+def _carter_wheel(params, F_w, kappa, xi, N, h):
+    el, on, _ = _hertz_positions(params, F_w, kappa, "carter")
+    k_idx = np.flatnonzero(on)
+    if k_idx.size == 0 or xi == 0.0:
+        return np.zeros(N)
+    P = F_w[k_idx] / params.contact.width_m
+    a, p0 = hertz_line(P, kappa[k_idx], el.e_star)
+    n = LINE_ELEMENTS
+    u = -1.0 + (2.0 * np.arange(n) + 1.0) / n  # element midpoints, trailing edge first
+    dens = _carter.carter_frictional_power_density(
+        u[None, :], a[:, None], p0[:, None], params.contact.friction_coefficient, xi, el.e_star
+    )  # |q s| / V [Pa]
+    kr = params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3
+    elem = kr * dens * (2.0 * a[:, None] / n)
+    return _deposit(N, h, k_idx, a, elem)
+
+
+def _fastsim_wheel(params, F_w, kappa, xi, eta, phi, N, h, nx=LINE_ELEMENTS):
+    el, on, _ = _hertz_positions(params, F_w, kappa, "fastsim")
+    k_idx = np.flatnonzero(on)
+    if k_idx.size == 0:
+        return np.zeros(N)
+    ell = hertz_ellipse(F_w[k_idx], kappa[k_idx], 1.0 / params.contact.transverse_radius_m, el.e_star)
+    V = params.operation.speed_m_s
+    res = fastsim(ell.a, ell.b, F_w[k_idx], xi, eta, phi, mu=params.contact.friction_coefficient,
+                  G=el.shear_modulus_Pa, nu=el.poisson_ratio, speed=V, nx=nx, y_over_b=[0.0])
+    kr = params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3
+    dens = res.power_density[:, 0, ::-1]  # trailing edge first
+    elem = kr * dens * (2.0 * ell.a[:, None] / nx) / V
+    return _deposit(N, h, k_idx, np.asarray(ell.a), elem)
+
+
+def _periodic_interp(values, pos, L):
+    N = values.size
+    t = (pos / L * N) % N
+    i0 = np.floor(t).astype(int) % N
+    f = t - np.floor(t)
+    return (1.0 - f) * values[i0] + f * values[(i0 + 1) % N]
+
+
+def _transient_wheel(params, F_w, kappa, roughness, xi, N, h,
+                     points_per_half_length=TRANSIENT_POINTS_PER_HALF_LENGTH, normal="hertz"):
+    el, on, bad = _hertz_positions(params, F_w, kappa, "transient2d")
+    if not on.any() or xi == 0.0:
+        return np.zeros(N)
+    L = params.sleeper.spacing_m
+    width = params.contact.width_m
+    mu = params.contact.friction_coefficient
+    V = params.operation.speed_m_s
+    R = params.wheel.radius_m
+    good = on & ~bad
+    kap_ok = np.where(good, kappa, 1.0 / R)
+    a_k, _ = hertz_line(np.where(on, F_w, 1.0) / width, kap_ok, el.e_star)
+    a_min = float(a_k[on].min())
+    a_max = float(a_k[on].max())
+    if bad.any():
+        a_max *= 3.0
+    m = max(1, int(math.ceil(h / (a_min / points_per_half_length))))
+    dx = h / m
+    n_warm = int(math.ceil(8.0 * a_max / dx))
+    S = N * m
+    steps = np.arange(-n_warm, S)
+    centres = steps * dx
+    Fc = _periodic_interp(F_w, centres, L)
+    kc = _periodic_interp(kappa, centres, L)
+    pad = int(math.ceil(1.5 * a_max / dx)) + 3
+    i0 = n_warm + pad
+    n_rail = i0 + S + pad
+    x0 = -i0 * dx
+    count = steps >= 0
+    use_nonhertz = normal == "nonhertz" or (bad.any())
+    if use_nonhertz:
+        X = x0 + dx * np.arange(n_rail)
+        r_rail = _periodic_interp(roughness, X, L)
+        hw = int(math.ceil(2.0 * a_max / dx)) + 2
+        P_c = Fc / width
+
+        def pressure(n, Xr):
+            p = np.zeros(Xr.size)
+            if P_c[n] <= 0.0:
+                return p
+            c = centres[n]
+            ic = int(round((c - x0) / dx))
+            sl = slice(max(ic - hw, 0), min(ic + hw + 1, Xr.size))
+            if normal == "hertz" and kc[n] > 0.0:
+                a, p0 = hertz_line(P_c[n], kc[n], el.e_star)
+                u = (Xr[sl] - c) / a
+                p[sl] = p0 * np.sqrt(np.clip(1.0 - u * u, 0.0, None))
+                return p
+            xs = Xr[sl]
+            gap = (xs - c) ** 2 / (2.0 * R) - (r_rail[sl] - _periodic_interp(roughness, np.array([c]), L)[0])
+            p[sl] = line_contact(xs, gap, P_c[n], el.e_star).pressure
+            return p
+
+        res = rolling_2d(x0, dx, n_rail, centres, xi, mu=mu, e_star=el.e_star, speed=V,
+                         ref_length=width, pressure=pressure, count=count)
+    else:
+        onc = Fc > 0.0
+        a_c, p0_c = hertz_line(np.where(onc, Fc, 1.0) / width, np.where(onc, kc, 1.0), el.e_star)
+        a_c = np.where(onc, a_c, 0.0)
+        p0_c = np.where(onc, p0_c, 0.0)
+        res = rolling_2d(x0, dx, n_rail, centres, xi, mu=mu, e_star=el.e_star, speed=V,
+                         ref_length=width, half_length=a_c, p0=p0_c, count=count)
+    # fold the rail-fixed work onto one periodic bay (fine grid), then onto the N grid
+    fine = np.zeros(S)
+    np.add.at(fine, (np.arange(n_rail) - i0) % S, res.work)
+    lag = np.arange(-m, m + 1)
+    wts = (1.0 - np.abs(lag) / m) / m if m > 1 else np.array([0.0, 1.0, 0.0])
+    coarse = np.zeros(N)
+    base = np.arange(N) * m
+    for l, wgt in zip(lag, wts):
+        if wgt:
+            coarse += wgt * fine[(base + l) % S]
+    return params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3 * coarse
+
+
+def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, model=None):
+    """Rail wear depth along the bay after one passage of all wheels.
+
+    Parameters
+    ----------
+    params : Parameters
+        The parameter set (contact, rail density, wheel radius, speed,
+        sleeper spacing L, grid points N).
+    force : array (W, N) [N]
+        Normal force of wheel w when it is at rail grid position
+        ``x_i = i L / N`` (x = 0 above a sleeper; periodic bay).  >= 0;
+        zero means no contact.
+    roughness : array (N,) [m]
+        Rail profile height, up positive.
+    creepage_long, creepage_lat : array (W,)
+        Longitudinal and lateral creepage of each wheel (dimensionless).
+    spin : array (W,) [1/m]
+        Spin creepage of each wheel.
+    model : {"carter", "transient2d", "fastsim"}, optional
+        Tangential contact model; default ``params.contact.model``.
+
+    Returns
+    -------
+    ndarray (N,) [m]
+        Wear depth per passage at each grid position, positive = material
+        removed, summed over the wheels.  The patch of a wheel near x = 0
+        extends into the neighbouring bay: its wear wraps around.
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter: wrong shapes, negative forces, creepages out
+        of range, an unknown model, or (carter, fastsim) a rail curvature
+        for which no Hertzian contact exists.
+
+    Notes
+    -----
+    Eq. (1)/(2) of Sheng et al. (2006).  The 2D models (carter,
+    transient2d) use the longitudinal creepage only; the patch has the
+    constant width ``params.contact.width_m``.
+    """
+    model, F, r, xi, eta, phi = _check_inputs(params, force, roughness, creepage_long,
+                                              creepage_lat, spin, model)
+    N = r.size
+    h = params.sleeper.spacing_m / N
+    kappa = effective_curvature(params.wheel.radius_m, r, h)
+    wear = np.zeros(N)
+    for w in range(F.shape[0]):
+        if model == "carter":
+            wear += _carter_wheel(params, F[w], kappa, xi[w], N, h)
+        elif model == "fastsim":
+            wear += _fastsim_wheel(params, F[w], kappa, xi[w], eta[w], phi[w], N, h)
+        else:
+            wear += _transient_wheel(params, F[w], kappa, r, xi[w], N, h)
+    return wear
+
+
+# ------------------------------------------------------ single contacts ----
+
+def fastsim_wear_rate_map(params, normal_force, creepage_long=None, creepage_lat=None, spin=None,
+                          curvature_x=None, nx=60, ny=60):
+    """Local wear-rate map over the Hertz ellipse by FASTSIM (paper Fig. 4(a)).
+
+    Parameters
+    ----------
+    params : Parameters
+    normal_force : float [N], > 0
+    creepage_long, creepage_lat, spin : float, optional
+        Default: the values of ``params.contact``.
+    curvature_x : float, optional
+        Longitudinal relative curvature [1/m]; default 1/R_wheel.
+    nx, ny : int
+        Elements per strip and strips.
+
+    Returns
+    -------
+    x, y : ndarray (ny, nx) [m]
+        Element centres (x rolling direction, leading edge at +a).
+    rate : ndarray (ny, nx) [m/s]
+        Wear rate ``K q s / rho`` (Eq. 2 of Sheng et al. 2006 per unit time).
+    result : FastsimResult
+    """
+    c = params.contact
+    xi = c.creepage_long if creepage_long is None else creepage_long
+    eta = c.creepage_lat if creepage_lat is None else creepage_lat
+    phi = c.spin_1_m if spin is None else spin
+    if not (np.isfinite(normal_force) and normal_force > 0):
+        raise ValueError(f"normal_force = {normal_force!r}: must be > 0 N, allowed range (0, inf)")
+    el = elastic_from_params(params)
+    kx = 1.0 / params.wheel.radius_m if curvature_x is None else curvature_x
+    ell = hertz_ellipse(normal_force, kx, 1.0 / c.transverse_radius_m, el.e_star)
+    res = fastsim(float(ell.a), float(ell.b), normal_force, xi, eta, phi, mu=c.friction_coefficient,
+                  G=el.shear_modulus_Pa, nu=el.poisson_ratio, speed=params.operation.speed_m_s,
+                  nx=nx, ny=ny)
+    rate = c.wear_constant_kg_N_m / params.rail.density_kg_m3 * res.power_density[0]
+    return res.x[0], res.y[0], rate, res
+
+
+def steady_contact(params, normal_force, creepage_long=None, creepage_lat=None, spin=None, model=None):
+    """One steady contact on the smooth rail: patch, forces, adhesion and wear.
+
+    Parameters
+    ----------
+    params : Parameters
+    normal_force : float [N], > 0
+    creepage_long, creepage_lat, spin : float, optional
+        Default: the values of ``params.contact``.
+    model : str, optional
+        Default ``params.contact.model``.
+
+    Returns
+    -------
+    dict
+        ``a_m, b_m`` (semi-axes; 2D: Hertz half-length and half the width),
+        ``p0_Pa``, ``Fx_N, Fy_N`` (on the wheel), ``adhesion_fraction``
+        (2D: adhesion length / patch length; FASTSIM: area fraction) and
+        ``wear_per_passage_m`` (centre line, one passage).
+    """
+    c = params.contact
+    model = c.model if model is None else model
+    if model not in MODELS:
+        raise ValueError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
+    if not (np.isfinite(normal_force) and normal_force > 0):
+        raise ValueError(f"normal_force = {normal_force!r}: must be > 0 N, allowed range (0, inf)")
+    xi = c.creepage_long if creepage_long is None else float(creepage_long)
+    eta = c.creepage_lat if creepage_lat is None else float(creepage_lat)
+    phi = c.spin_1_m if spin is None else float(spin)
+    for name, v, lim in (("creepage_long", xi, 1.0), ("creepage_lat", eta, 1.0), ("spin", phi, 1.0e3)):
+        if not (np.isfinite(v) and abs(v) <= lim):
+            raise ValueError(f"{name} = {v!r}: allowed range [-{lim:g}, {lim:g}]")
+    el = elastic_from_params(params)
+    N = params.numerics.grid_points
+    force = np.full((1, N), float(normal_force))
+    flat = np.zeros(N)
+    wear = passage_wear(params, force, flat, [xi], [eta], [phi], model=model)
+    out = {}
+    if model == "fastsim":
+        ell = hertz_ellipse(normal_force, 1.0 / params.wheel.radius_m, 1.0 / c.transverse_radius_m, el.e_star)
+        res = fastsim(float(ell.a), float(ell.b), normal_force, xi, eta, phi, mu=c.friction_coefficient,
+                      G=el.shear_modulus_Pa, nu=el.poisson_ratio, speed=params.operation.speed_m_s,
+                      nx=100, ny=100, fields=False)
+        out.update(a_m=float(ell.a), b_m=float(ell.b), p0_Pa=float(ell.p0), Fx_N=float(res.fx),
+                   Fy_N=float(res.fy), adhesion_fraction=float(res.adhesion_fraction))
+    else:
+        P = normal_force / c.width_m
+        a, p0 = hertz_line(P, 1.0 / params.wheel.radius_m, el.e_star)
+        a, p0 = float(a), float(p0)
+        if model == "carter":
+            sol = _carter.carter(a, p0, c.friction_coefficient, xi, el.e_star)
+            fxw, adh = sol.force_per_width, sol.adhesion_fraction
+        else:
+            dx = a / 40.0
+            S = int(math.ceil(10.0 * a / dx))
+            res = rolling_2d(-2.0 * a, dx, S + int(4 * a / dx) + 4, np.arange(S) * dx, xi,
+                             mu=c.friction_coefficient, e_star=el.e_star, speed=params.operation.speed_m_s,
+                             ref_length=c.width_m, half_length=a, p0=p0)
+            fxw, adh = float(res.force_per_width[-1]), float(res.adhesion_fraction[-1])
+        out.update(a_m=a, b_m=0.5 * c.width_m, p0_Pa=p0, Fx_N=float(fxw * c.width_m), Fy_N=0.0,
+                   adhesion_fraction=float(adh))
+    out["wear_per_passage_m"] = float(np.mean(wear))
+    return out
