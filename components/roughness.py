@@ -446,11 +446,13 @@ def initial_roughness(
     file: str | Path | None = None,
     seed: int = 0,
     levels_dB: Mapping[int, float] | None = None,
+    level_offset_dB: float = 0.0,
 ) -> np.ndarray:
     """Initial profile by kind: ``"smooth"``, ``"csv"`` (``file``) or ``"random"``.
 
     For ``"random"`` the band levels default to the ISO 3095 limit
-    (for the bands the grid resolves below the Nyquist harmonic).
+    (for the bands the grid resolves below the Nyquist harmonic);
+    ``level_offset_dB`` is added to every prescribed band level.
     """
     if kind == "smooth":
         return smooth_profile(points)
@@ -464,7 +466,8 @@ def initial_roughness(
             nmax = (points - 1) // 2
             have = set(band_of_harmonics(np.arange(1, nmax + 1), length_m).tolist())
             levels_dB = {int(j): float(v) for j, v in zip(jl, lev) if int(j) in have}
-        return random_profile(points, length_m, levels_dB, seed)
+        shifted = {int(j): float(v) + float(level_offset_dB) for j, v in levels_dB.items()}
+        return random_profile(points, length_m, shifted, seed)
     raise ValueError(f"initial roughness kind {kind!r}: must be one of smooth, csv, random")
 
 

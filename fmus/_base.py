@@ -1,0 +1,311 @@
+"""Common machinery of the railrough FMUs (pythonfmu ``Fmi2Slave`` adapters).
+
+Every slave declares its variables through :meth:`RailroughSlave.define`:
+scalar parameters (``rail.density_kg_m3`` ...), and arrays scalarised with
+1-based indices (``roughness[1]`` .. ``roughness[N]``, ``force[w,i]``).
+
+Failures never escape into the FMI layer.  pythonfmu 0.7 turns a Python
+exception raised from any callback into ``fmi2Fatal`` and leaves the instance
+in a state where the next call crashes the host process.  So every callback
+here catches its exceptions: the message (naming the variable and its value)
+is logged with status ``fmi2Error``, the instance is marked failed, and the
+next ``fmi2DoStep`` returns ``fmi2Discard`` -- the only non-fatal failure
+status a pythonfmu ``do_step`` can return.  Failures in initialisation are
+reported the same way at the first step.  A master must treat a discarded
+step as an error (the railrough master does).
+
+FMU state (``fmi2GetFMUstate`` / ``fmi2SerializeFMUstate``) is a JSON document
+holding every parameter and input value and the slave's internal arrays
+(floats written with ``repr`` round-trip exactly); nothing is pickled.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any, Callable
+
+import numpy as np
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
+from pythonfmu.enums import Fmi2Initial, Fmi2Status
+
+__all__ = ["RailroughSlave", "STATE_FORMAT"]
+
+STATE_FORMAT = "railrough-fmu-state/1"
+
+
+class RailroughSlave(Fmi2Slave):
+    """Base of the railrough slaves.
+
+    Subclasses set the structural class attributes (fixed when the FMU is
+    built) and implement :meth:`define`, :meth:`initialise`,
+    :meth:`compute` (outputs from inputs, may be called lazily) and
+    :meth:`advance` (the step).
+    """
+
+    #: Grid points per sleeper bay (structural).
+    GRID_POINTS: int = 600
+    #: Number of wheels (structural).
+    WHEELS: int = 1
+
+    author = "railrough"
+    license = "MIT"
+    version = "0.1.0"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.units: dict[str, str] = {}
+        self._params: dict[str, Any] = {}
+        self._arrays: dict[str, np.ndarray] = {}
+        self._input_arrays: list[str] = []
+        self._scalars: dict[str, Any] = {}
+        self._failure: str | None = None
+        self._dirty = True
+        self._initialised = False
+        self.define()
+
+    # ------------------------------------------------------ declaring ----
+    def parameter(self, name: str, value: Any, unit: str, description: str) -> None:
+        """A scalar parameter (causality parameter, variability fixed)."""
+        self._params[name] = value
+        getter = lambda n=name: self._params[n]
+        setter = lambda v, n=name: self._set_param(n, v)
+        kw = dict(causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
+                  description=description, getter=getter, setter=setter)
+        if isinstance(value, bool):
+            raise TypeError(name)
+        if isinstance(value, int):
+            var = Integer(name, **kw)
+        elif isinstance(value, float):
+            var = Real(name, **kw)
+            self.units[name] = unit
+        elif isinstance(value, str):
+            var = String(name, **kw)
+        else:
+            raise TypeError(f"{name}: unsupported parameter type {type(value).__name__}")
+        self.register_variable(var, nested=False)
+
+    def array(self, name: str, shape: tuple[int, ...], causality: str, unit: str,
+              description: Callable[[tuple[int, ...]], str] | str, start: float = 0.0) -> np.ndarray:
+        """Scalarised real array; ``causality`` is input, output or calculatedParameter."""
+        arr = np.full(shape, float(start))
+        self._arrays[name] = arr
+        if causality == "input":
+            self._input_arrays.append(name)
+        for idx in np.ndindex(*shape):
+            label = f"{name}[{','.join(str(i + 1) for i in idx)}]"
+            text = description(idx) if callable(description) else description
+            self._register_real(label, causality, unit, text,
+                                getter=lambda a=arr, i=idx: float(a[i]),
+                                setter=(lambda v, a=arr, i=idx: self._set_input(a, i, v))
+                                if causality == "input" else None)
+        return arr
+
+    def scalar(self, name: str, causality: str, unit: str, description: str,
+               value: float | bool = 0.0) -> None:
+        """A scalar real (or boolean) output or input."""
+        self._scalars[name] = value
+        getter = lambda n=name: self._output_scalar(n)
+        setter = (lambda v, n=name: self._set_scalar_input(n, v)) if causality == "input" else None
+        if isinstance(value, bool):
+            var = Boolean(name, causality=Fmi2Causality.output, variability=Fmi2Variability.discrete,
+                          description=description, getter=getter)
+            self.register_variable(var, nested=False)
+        else:
+            self._register_real(name, causality, unit, description, getter, setter)
+
+    def _register_real(self, name, causality, unit, description, getter, setter):
+        if causality == "input":
+            var = Real(name, causality=Fmi2Causality.input, variability=Fmi2Variability.continuous,
+                       description=description, getter=getter, setter=setter, start=0.0)
+        elif causality == "output":
+            var = Real(name, causality=Fmi2Causality.output, variability=Fmi2Variability.continuous,
+                       initial=Fmi2Initial.calculated, description=description,
+                       getter=lambda g=getter: self._output(g))
+        elif causality == "calculatedParameter":
+            var = Real(name, causality=Fmi2Causality.calculatedParameter, variability=Fmi2Variability.fixed,
+                       initial=Fmi2Initial.calculated, description=description,
+                       getter=lambda g=getter: self._output(g))
+        else:
+            raise ValueError(causality)
+        if unit:
+            self.units[name] = unit
+        self.register_variable(var, nested=False)
+
+    # -------------------------------------------------------- setters ----
+    def _set_param(self, name: str, value: Any) -> None:
+        old = self._params[name]
+        try:
+            if isinstance(old, float):
+                value = float(value)
+            elif isinstance(old, int):
+                value = int(value)
+            else:
+                value = str(value)
+        except Exception:  # noqa: BLE001 - never raise into the FMI layer
+            self._fail(f"parameter {name} = {value!r}: wrong type")
+            return
+        self._params[name] = value
+        self._dirty = True
+
+    def _set_input(self, arr: np.ndarray, idx: tuple[int, ...], value: Any) -> None:
+        try:
+            arr[idx] = float(value)
+        except Exception:  # noqa: BLE001
+            arr[idx] = math.nan
+        self._dirty = True
+
+    def _set_scalar_input(self, name: str, value: Any) -> None:
+        self._scalars[name] = float(value)
+        self._dirty = True
+
+    # -------------------------------------------------------- getters ----
+    def _output(self, getter):
+        self._refresh()
+        return getter()
+
+    def _output_scalar(self, name):
+        self._refresh()
+        return self._scalars[name]
+
+    def _refresh(self) -> None:
+        """Recompute the outputs if an input changed (direct feedthrough)."""
+        if not self._dirty or not self._initialised or self._failure:
+            return
+        try:
+            self.check_inputs()
+            self.compute()
+            self._dirty = False
+        except Exception as exc:  # noqa: BLE001
+            self._fail(_text(exc))
+
+    # ------------------------------------------------------- failures ----
+    def _fail(self, message: str) -> None:
+        if self._failure is None:
+            self._failure = message
+        try:
+            self.log(f"{self.instance_name}: {message}", Fmi2Status.error)
+        except Exception:  # noqa: BLE001
+            pass
+
+    def check_inputs(self) -> None:
+        """Raise ValueError naming the first non-finite input element and its value."""
+        for name in self._input_arrays:
+            arr = self._arrays[name]
+            bad = np.argwhere(~np.isfinite(arr))
+            if bad.size:
+                idx = tuple(int(i) + 1 for i in bad[0])
+                label = f"{name}[{','.join(map(str, idx))}]"
+                raise ValueError(f"input {label} = {float(arr[tuple(bad[0])])!r} is not finite")
+
+    # -------------------------------------------------- FMI callbacks ----
+    def exit_initialization_mode(self):
+        try:
+            self.initialise()
+            self._initialised = True
+            self._dirty = True
+        except Exception as exc:  # noqa: BLE001
+            self._fail(f"initialisation failed: {_text(exc)}")
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        try:
+            if self._failure is None and not self._initialised:
+                self._fail("doStep before initialisation")
+            if self._failure is not None:
+                self.log(f"{self.instance_name}: {self._failure}", Fmi2Status.error)
+                return False
+            if not (math.isfinite(step_size) and step_size >= 0.0):
+                raise ValueError(f"communication step size = {step_size!r} passages: must be >= 0")
+            self.check_inputs()
+            self._refresh()
+            if self._failure is not None:
+                return False
+            self.advance(float(current_time), float(step_size))
+            self._dirty = True
+            return True
+        except Exception as exc:  # noqa: BLE001
+            self._fail(_text(exc))
+            return False
+
+    # ---------------------------------------------------------- state ----
+    def internal_state(self) -> dict[str, Any]:
+        """JSON-ready internal state beyond parameters and inputs (override)."""
+        return {}
+
+    def restore_internal_state(self, data: dict[str, Any]) -> None:
+        """Inverse of :meth:`internal_state` (override)."""
+
+    def _get_fmu_state(self) -> dict[str, Any]:
+        try:
+            return {
+                "format": STATE_FORMAT,
+                "model": type(self).__name__,
+                "grid_points": self.GRID_POINTS,
+                "wheels": self.WHEELS,
+                "parameters": dict(self._params),
+                "inputs": {n: self._arrays[n].tolist() for n in self._input_arrays},
+                "scalars": {k: v for k, v in self._scalars.items()},
+                "initialised": self._initialised,
+                "failure": self._failure,
+                "internal": self.internal_state(),
+            }
+        except Exception as exc:  # noqa: BLE001
+            self._fail(f"cannot save the FMU state: {_text(exc)}")
+            return {"format": "invalid", "reason": _text(exc)}
+
+    def _set_fmu_state(self, state: dict[str, Any]) -> None:
+        try:
+            if state.get("format") != STATE_FORMAT:
+                raise ValueError(f"not a railrough FMU state: format = {state.get('format')!r}")
+            if (state["model"], state["grid_points"], state["wheels"]) != (
+                    type(self).__name__, self.GRID_POINTS, self.WHEELS):
+                raise ValueError(
+                    f"state of {state['model']} with {state['grid_points']} points and "
+                    f"{state['wheels']} wheels cannot be restored into {type(self).__name__} "
+                    f"with {self.GRID_POINTS} points and {self.WHEELS} wheels")
+            for name, value in state["parameters"].items():
+                if name not in self._params:
+                    raise ValueError(f"unknown parameter {name} in the state")
+                self._set_param(name, value)
+            for name, values in state["inputs"].items():
+                arr = np.asarray(values, dtype=float)
+                if arr.shape != self._arrays[name].shape:
+                    raise ValueError(f"input {name} has shape {arr.shape} in the state")
+                self._arrays[name][...] = arr
+            self._scalars.update(state["scalars"])
+            self._failure = state["failure"]
+            self._initialised = bool(state["initialised"])
+            self.restore_internal_state(state["internal"])
+            self._dirty = True
+        except Exception as exc:  # noqa: BLE001
+            self._fail(f"cannot restore the FMU state: {_text(exc)}")
+
+    @staticmethod
+    def _fmu_state_to_bytes(state: dict[str, Any]) -> bytes:
+        return json.dumps(state).encode("utf-8")
+
+    @staticmethod
+    def _fmu_state_from_bytes(state: bytes) -> dict[str, Any]:
+        try:
+            data = json.loads(bytes(state).decode("utf-8"))
+            return data if isinstance(data, dict) else {"format": "invalid"}
+        except Exception:  # noqa: BLE001
+            return {"format": "invalid"}
+
+    # ------------------------------------------------------ interface ----
+    def define(self) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def initialise(self) -> None:
+        """Called when leaving initialisation mode (parameters are final)."""
+
+    def compute(self) -> None:
+        """Outputs from the current inputs and state."""
+
+    def advance(self, time: float, passages: float) -> None:
+        """The communication step ``[time, time + passages]``."""
+
+
+def _text(exc: BaseException) -> str:
+    text = str(exc)
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__

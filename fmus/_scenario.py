@@ -1,0 +1,39 @@
+"""Scenario parameters shared by the slaves that need the whole parameter set."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from components.parameters import default_document, parameters_from_document
+
+from ._base import RailroughSlave
+from ._parameters import document_from_values, parameter_items
+
+__all__ = ["ScenarioSlave"]
+
+
+class ScenarioSlave(RailroughSlave):
+    """A slave exposing every key of the parameter set as an FMU parameter."""
+
+    #: Wheel offsets of the build (structural: their number is ``WHEELS``).
+    WHEEL_OFFSETS: tuple[float, ...] = (0.0,)
+
+    def template(self) -> dict[str, dict[str, Any]]:
+        doc = default_document()
+        doc["operation"]["wheel_offsets_m"] = [float(v) for v in self.WHEEL_OFFSETS]
+        doc["numerics"]["grid_points"] = int(self.GRID_POINTS)
+        return doc
+
+    def define_parameters(self) -> None:
+        if len(self.WHEEL_OFFSETS) != self.WHEELS:
+            raise ValueError(f"{len(self.WHEEL_OFFSETS)} wheel offsets for {self.WHEELS} wheels")
+        for name, value, unit, desc in parameter_items(self.template()):
+            self.parameter(name, value, unit, desc)
+
+    def build_parameters(self):
+        """Validated :class:`components.parameters.Parameters` from the FMU parameter values."""
+        if self._params["numerics.grid_points"] != self.GRID_POINTS:
+            raise ValueError(
+                f"parameter numerics.grid_points = {self._params['numerics.grid_points']!r}: this FMU "
+                f"was built for {self.GRID_POINTS} points (structural); rebuild with --grid-points")
+        return parameters_from_document(document_from_values(self._params, self.template()))

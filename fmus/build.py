@@ -1,0 +1,134 @@
+"""Build the railrough FMUs: ``railrough build-fmus --out DIR``.
+
+For each FMU a small script defining the concrete slave class (structure
+fixed: grid points, wheels, wheel offsets, bands) is written under a unique
+module name and packaged by pythonfmu.  The FMU's ``modelDescription.xml`` is
+then completed with what pythonfmu does not write: ``UnitDefinitions``, the
+``unit`` of every real variable and ``ModelStructure/InitialUnknowns``.
+
+The FMUs run the slave classes of this package inside the importing Python
+process: they need an environment where ``railrough`` is installed.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+import zipfile
+from pathlib import Path
+from typing import Iterable, Sequence
+from xml.etree import ElementTree as ET
+
+from . import registry
+from ._parameters import UNITS
+
+__all__ = ["build_fmus", "complete_model_description"]
+
+_SCRIPT = '''"""{name} FMU of railrough (written by railrough build-fmus)."""
+from {module} import {cls} as _{cls}Base
+
+# pythonfmu 0.7 releases one reference to this module's namespace each time it
+# looks the slave class up (once per fmi2Instantiate).  Hold a few references
+# and add one per instance so that the namespace is never freed.
+_NAMESPACE_REFERENCES = [globals()] * 4
+
+
+class {name}(_{cls}Base):
+    GRID_POINTS = {GRID_POINTS}
+    WHEELS = {WHEELS}
+    WHEEL_OFFSETS = {WHEEL_OFFSETS!r}
+    BAND_FIRST = {BAND_FIRST}
+    BAND_LAST = {BAND_LAST}
+
+    def __init__(self, **kwargs):
+        _NAMESPACE_REFERENCES.append(globals())
+        super().__init__(**kwargs)
+'''
+
+
+def build_fmus(out: str | Path, grid_points: int | None = None, wheels: int | None = None,
+               wheel_offsets: Sequence[float] | None = None,
+               names: Iterable[str] | None = None) -> list[Path]:
+    """Build the FMUs into ``out/<Name>.fmu`` and return their paths."""
+    from pythonfmu import FmuBuilder
+
+    structure = registry.structure_defaults(grid_points, wheels, wheel_offsets)
+    attrs = registry.class_attributes(structure)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name in names or registry.FMU_NAMES:
+        cls = registry.slave_class(name, **structure)
+        with tempfile.TemporaryDirectory(prefix="railrough_build_") as tmp:
+            script = Path(tmp) / f"{registry.module_name(name, structure)}.py"
+            module, cls_name = registry.FMU_NAMES[name]
+            script.write_text(_SCRIPT.format(name=name, module=module, cls=cls_name, **attrs))
+            FmuBuilder.build_FMU(script, dest=tmp, canGetAndSetFMUstate=True, canSerializeFMUstate=True)
+            built = Path(tmp) / f"{name}.fmu"
+            target = out / f"{name}.fmu"
+            complete_model_description(built, cls(instance_name="build").units)
+            shutil.move(str(built), target)
+        paths.append(target)
+    return paths
+
+
+def complete_model_description(fmu: Path, units: dict[str, str]) -> None:
+    """Add units, unit definitions and initial unknowns to a built FMU, in place."""
+    with zipfile.ZipFile(fmu) as zf:
+        members = {i.filename: zf.read(i.filename) for i in zf.infolist()}
+    root = ET.fromstring(members["modelDescription.xml"])
+    used = sorted({u for u in units.values() if u and u != "1"})
+    defs = ET.Element("UnitDefinitions")
+    for u in used:
+        unit = ET.SubElement(defs, "Unit", name=u)
+        ET.SubElement(unit, "BaseUnit", {k: str(v) for k, v in UNITS[u].items()})
+    children = list(root)
+    pos = next(i for i, c in enumerate(children) if c.tag == "CoSimulation") + 1
+    root.insert(pos, defs)
+    initial = []
+    for index, var in enumerate(root.find("ModelVariables"), start=1):
+        u = units.get(var.get("name"))
+        real = var.find("Real")
+        if real is not None and u and u != "1":
+            real.set("unit", u)
+        if var.get("causality") in ("output", "calculatedParameter") and var.get("initial") in (None, "calculated",
+                                                                                                 "approx"):
+            initial.append(index)
+    structure = root.find("ModelStructure")
+    if initial:
+        node = ET.SubElement(structure, "InitialUnknowns")
+        for index in initial:
+            ET.SubElement(node, "Unknown", index=str(index))
+    ET.indent(root)
+    members["modelDescription.xml"] = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+    tmp = fmu.with_suffix(".tmp")
+    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
+        for name, data in members.items():
+            zf.writestr(name, data)
+    tmp.replace(fmu)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m fmus.build --out DIR [--grid-points N] [--wheels W] [--wheel-offsets a,b,..]``."""
+    import argparse
+
+    p = argparse.ArgumentParser(prog="python -m fmus.build", description="Build the railrough FMUs.")
+    p.add_argument("--out", required=True)
+    p.add_argument("--grid-points", type=int)
+    p.add_argument("--wheels", type=int)
+    p.add_argument("--wheel-offsets", help="comma-separated offsets in m, first 0")
+    p.add_argument("--only", action="append", help="build only this FMU (repeatable)")
+    args = p.parse_args(argv)
+    offsets = [float(v) for v in args.wheel_offsets.split(",")] if args.wheel_offsets else None
+    try:
+        paths = build_fmus(args.out, args.grid_points, args.wheels, offsets, args.only)
+    except (ValueError, KeyError) as exc:
+        print(f"build-fmus: {exc}")
+        return 1
+    for path in paths:
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,61 @@
+"""ContactWear FMU: rail wear depth per passage from the contact forces.
+
+Inputs ``force[w,i]`` (N), ``roughness[i]`` (m), ``creepage_long[w]``,
+``creepage_lat[w]``, ``spin[w]`` (1/m); outputs ``wear[i]`` (m per passage)
+and the diagnostics ``wear_mean``, ``wear_max`` (m).  Wraps
+:func:`components.contact.wear.passage_wear`; stateless.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._scenario import ScenarioSlave
+
+__all__ = ["ContactWear"]
+
+
+class ContactWear(ScenarioSlave):
+    """Direct feedthrough (force, roughness, creepages) -> wear."""
+
+    description = "Rolling contact and frictional-work wear of the rail per passage"
+
+    def define(self) -> None:
+        self.define_parameters()
+        n, w = self.GRID_POINTS, self.WHEELS
+        self.force = self.array("force", (w, n), "input", "N",
+                                lambda i: f"normal force of wheel {i[0] + 1} at x_{i[1] + 1}")
+        self.roughness = self.array("roughness", (n,), "input", "m", lambda i: f"rail roughness at x_{i[0] + 1}")
+        self.creepage_long = self.array("creepage_long", (w,), "input", "",
+                                        lambda i: f"longitudinal creepage of wheel {i[0] + 1}")
+        self.creepage_lat = self.array("creepage_lat", (w,), "input", "",
+                                       lambda i: f"lateral creepage of wheel {i[0] + 1}")
+        self.spin = self.array("spin", (w,), "input", "1/m", lambda i: f"spin creepage of wheel {i[0] + 1}")
+        self.wear = self.array("wear", (n,), "output", "m",
+                               lambda i: f"rail wear depth per passage at x_{i[0] + 1}")
+        self.scalar("wear_mean", "output", "m", "mean wear depth per passage")
+        self.scalar("wear_max", "output", "m", "largest wear depth per passage")
+        self.params = None
+
+    def initialise(self) -> None:
+        self.params = self.build_parameters()
+
+    def compute(self) -> None:
+        from components.contact.wear import passage_wear
+
+        if self.params is None:
+            self.params = self.build_parameters()
+        wear = np.asarray(passage_wear(self.params, self.force.copy(), self.roughness.copy(),
+                                       self.creepage_long.copy(), self.creepage_lat.copy(),
+                                       self.spin.copy()), dtype=float)
+        if wear.shape != self.wear.shape:
+            raise ValueError(f"passage_wear returned shape {wear.shape}, expected {self.wear.shape}")
+        self.wear[:] = wear
+        self._scalars["wear_mean"] = float(wear.mean())
+        self._scalars["wear_max"] = float(wear.max())
+
+    def advance(self, time: float, passages: float) -> None:
+        self.compute()
+
+    def restore_internal_state(self, data) -> None:
+        self.params = None

@@ -1,0 +1,81 @@
+"""The railrough FMUs by name, with their structure fixed at build time.
+
+:func:`slave_class` makes the concrete slave class of an FMU for a grid size
+and number of wheels; the FMU build writes a script defining the same class,
+and the orchestrator's in-process ("local") backend loads this function by
+name to run the same classes without FMI binaries.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Sequence
+
+__all__ = ["FMU_NAMES", "slave_class", "structure_defaults", "module_name"]
+
+#: FMU name -> (module, class) of its slave.
+FMU_NAMES: dict[str, tuple[str, str]] = {
+    "RoughnessStore": ("fmus.roughness_store", "RoughnessStore"),
+    "TrackDynamics": ("fmus.track_dynamics", "TrackDynamics"),
+    "ContactWear": ("fmus.contact_wear", "ContactWear"),
+    "VehicleCreepage": ("fmus.vehicle_creepage", "VehicleCreepage"),
+}
+
+#: Wheel offsets of the paper's four-wheel case (Class 87: bogie wheelbase 3.3 m, bogie centres 10 m).
+CLASS87_OFFSETS_M = (0.0, 3.3, 10.0, 13.3)
+
+
+def structure_defaults(grid_points: int | None = None, wheels: int | None = None,
+                       wheel_offsets: Sequence[float] | None = None) -> dict:
+    """Complete structural settings from the defaults of the parameter set."""
+    from components import roughness as rg
+    from components.parameters import default_document
+
+    doc = default_document()
+    n = int(grid_points or doc["numerics"]["grid_points"])
+    if wheel_offsets is not None:
+        offsets = tuple(float(v) for v in wheel_offsets)
+    else:
+        default = tuple(float(v) for v in doc["operation"]["wheel_offsets_m"])
+        w = int(wheels or len(default))
+        if w == len(default):
+            offsets = default
+        elif w == len(CLASS87_OFFSETS_M):
+            offsets = CLASS87_OFFSETS_M
+        else:
+            raise ValueError(f"--wheels {w}: give the offsets with --wheel-offsets")
+    if wheels is not None and int(wheels) != len(offsets):
+        raise ValueError(f"--wheels {wheels} but {len(offsets)} wheel offsets")
+    length = float(doc["sleeper"]["spacing_m"])
+    jb = rg.band_of_harmonics([1, n // 2], length)
+    return {"grid_points": n, "wheels": len(offsets), "wheel_offsets": offsets,
+            "band_first": int(jb[0]), "band_last": int(jb[1])}
+
+
+def class_attributes(structure: dict) -> dict:
+    return {
+        "GRID_POINTS": int(structure["grid_points"]),
+        "WHEELS": int(structure["wheels"]),
+        "WHEEL_OFFSETS": tuple(float(v) for v in structure["wheel_offsets"]),
+        "BAND_FIRST": int(structure["band_first"]),
+        "BAND_LAST": int(structure["band_last"]),
+    }
+
+
+def module_name(name: str, structure: dict) -> str:
+    """Unique script module name of an FMU (all pythonfmu FMUs share one interpreter)."""
+    return f"railrough_fmu_{name.lower()}_n{structure['grid_points']}_w{structure['wheels']}"
+
+
+def slave_class(name: str, **structure):
+    """The concrete slave class of FMU ``name`` for the given structure."""
+    if name not in FMU_NAMES:
+        raise KeyError(f"unknown FMU {name!r}; known: {', '.join(FMU_NAMES)}")
+    mod, cls = FMU_NAMES[name]
+    base = getattr(importlib.import_module(mod), cls)
+    full = structure_defaults(structure.get("grid_points"), structure.get("wheels"),
+                              structure.get("wheel_offsets"))
+    for key in ("band_first", "band_last"):
+        if key in structure:
+            full[key] = structure[key]
+    return type(name, (base,), {**class_attributes(full), "__module__": module_name(name, full)})

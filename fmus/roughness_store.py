@@ -1,0 +1,98 @@
+"""RoughnessStore FMU: the rail profile integrated over blocks of passages.
+
+Input ``wear[i]`` (rail wear depth per passage, m); outputs ``roughness[i]``
+(m), ``rms`` (m), ``passages``, one-third-octave ``band_level[b]`` (dB re 1 um)
+and harmonic ``spectrum_level[n]`` (dB re 1 um).  A step of ``h`` passages
+applies :func:`components.roughness.integrate_block`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from components import roughness as rg
+from components.parameters import default_document
+
+from ._base import RailroughSlave
+
+__all__ = ["RoughnessStore"]
+
+
+class RoughnessStore(RailroughSlave):
+    """The profile and the passages so far (its state)."""
+
+    description = "Rail roughness store: roughness -= h * wear per block of h passages, mean removed"
+    #: Bands j (centre 10^(j/10) 1/m) of the band_level outputs (structural).
+    BAND_FIRST: int = 2
+    BAND_LAST: int = 27
+
+    def define(self) -> None:
+        n, doc = self.GRID_POINTS, default_document()
+        self.parameter("sleeper.spacing_m", float(doc["sleeper"]["spacing_m"]), "m",
+                       "sleeper spacing L, the period of the profile (Table 1)")
+        self.parameter("numerics.grid_points", int(n), "1",
+                       "points per sleeper bay N (structural: fixed when the FMU is built)")
+        self.parameter("initial.kind", "smooth", "1", "initial roughness: smooth, csv or random")
+        self.parameter("initial.file", "", "1",
+                       "CSV profile for kind csv: one column of N values or columns x_m, roughness_m")
+        self.parameter("initial.seed", 0, "1", "seed of the random initial profile")
+        self.parameter("initial.level_offset_dB", 0.0, "dB",
+                       "random profile: band levels = ISO 3095 limit + this offset")
+        self.bands = np.arange(self.BAND_FIRST, self.BAND_LAST + 1)
+        self.wear = self.array("wear", (n,), "input", "m", lambda i: f"rail wear depth per passage at x_{i[0] + 1}")
+        self.roughness = self.array("roughness", (n,), "output", "m",
+                                    lambda i: f"rail roughness at x = {i[0]} L/N (mean removed)")
+        self.scalar("rms", "output", "m", "rms roughness")
+        self.scalar("passages", "output", "", "passages so far")
+        self.band_level = self.array(
+            "band_level", (self.bands.size,), "output", "dB",
+            lambda i: f"one-third-octave band level, centre 10^({self.bands[i[0]]}/10) 1/m "
+                      f"(-200: no harmonic in the band)")
+        self.band_centre = self.array("band_centre", (self.bands.size,), "calculatedParameter", "1/m",
+                                      lambda i: f"centre wavenumber of band {self.bands[i[0]]}")
+        self.band_limit = self.array("band_limit", (self.bands.size,), "calculatedParameter", "dB",
+                                     lambda i: f"ISO 3095 limit in band {self.bands[i[0]]} (NaN: none)")
+        self.spectrum_level = self.array("spectrum_level", (n // 2,), "output", "dB",
+                                         lambda i: f"level 20 lg(|r_n|/1 um) of harmonic n = {i[0] + 1}")
+        self.wavenumber = self.array("wavenumber", (n // 2,), "calculatedParameter", "1/m",
+                                     lambda i: f"wavenumber 2 pi n / L of harmonic n = {i[0] + 1} (rad/m)")
+        self.state = None
+
+    def initialise(self) -> None:
+        p = self._params
+        if p["numerics.grid_points"] != self.GRID_POINTS:
+            raise ValueError(
+                f"parameter numerics.grid_points = {p['numerics.grid_points']!r}: this FMU was built "
+                f"for {self.GRID_POINTS} points (structural); rebuild with --grid-points")
+        length = p["sleeper.spacing_m"]
+        if not length > 0.0:
+            raise ValueError(f"parameter sleeper.spacing_m = {length!r}: must be > 0")
+        profile = rg.initial_roughness(
+            p["initial.kind"], self.GRID_POINTS, length, file=p["initial.file"] or None,
+            seed=p["initial.seed"], level_offset_dB=p["initial.level_offset_dB"])
+        self.state = rg.RoughnessState(profile, length)
+        self._fixed_outputs()
+
+    def _fixed_outputs(self) -> None:
+        self.band_centre[:] = rg.band_centre(self.bands)
+        self.band_limit[:] = rg.iso3095_limit_for_bands(self.bands)
+        self.wavenumber[:] = 2.0 * np.pi * np.arange(1, self.GRID_POINTS // 2 + 1) / self.state.length_m
+
+    def compute(self) -> None:
+        s = self.state
+        self.roughness[:] = s.profile
+        self._scalars["rms"] = rg.rms(s.profile)
+        self._scalars["passages"] = s.passages
+        self.band_level[:] = rg.band_levels(s.profile, s.length_m, self.bands).level_dB
+        self.spectrum_level[:] = rg.harmonic_spectrum(s.profile, s.length_m).level_dB
+
+    def advance(self, time: float, passages: float) -> None:
+        self.state.advance(self.wear, passages)
+
+    def internal_state(self):
+        return {"state": None if self.state is None else self.state.to_dict()}
+
+    def restore_internal_state(self, data) -> None:
+        self.state = None if data["state"] is None else rg.RoughnessState.from_dict(data["state"])
+        if self.state is not None:
+            self._fixed_outputs()

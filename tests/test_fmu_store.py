@@ -1,0 +1,189 @@
+"""RoughnessStore and VehicleCreepage FMUs driven through fmpy against their components."""
+
+import numpy as np
+import pytest
+from fmpy.validation import validate_fmu
+
+from _railrough_fmu_fixtures import built_fmus
+from components import roughness as rg
+from components.creepage import CreepageSchedule
+from orchestrator.backends import FmuSlave, LocalSlave, SlaveError
+
+N = 64
+L = 0.6
+NAMES = ("RoughnessStore", "TrackDynamics", "ContactWear", "VehicleCreepage")
+
+
+@pytest.fixture(scope="module")
+def fmu_dir():
+    return built_fmus(N, 1)
+
+
+def names(base, n):
+    return [f"{base}[{i}]" for i in range(1, n + 1)]
+
+
+def start_store(path, name="store", **params):
+    s = FmuSlave(name, path / "RoughnessStore.fmu")
+    s.setup(0.0)
+    s.set_parameters(params)
+    s.exit_initialization()
+    return s
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_fmpy_validate_finds_no_problem(fmu_dir, name):
+    assert validate_fmu(str(fmu_dir / f"{name}.fmu")) == []
+
+
+def test_model_description_has_units_and_initial_unknowns(fmu_dir):
+    s = FmuSlave("s", fmu_dir / "RoughnessStore.fmu")
+    try:
+        assert s.units["roughness[1]"] == "m" and s.units["wear[64]"] == "m"
+        assert s.units["band_level[1]"] == "dB" and s.units["sleeper.spacing_m"] == "m"
+        assert len(s.md.initialUnknowns) > N
+        p = next(v for v in s.md.modelVariables if v.name == "sleeper.spacing_m")
+        assert p.causality == "parameter" and float(p.start) == L and p.description
+    finally:
+        s.terminate()
+
+
+def test_store_matches_component(fmu_dir):
+    s = start_store(fmu_dir, **{"initial.kind": "random", "initial.seed": 7})
+    try:
+        r0 = s.get(names("roughness", N))
+        expected = rg.initial_roughness("random", N, L, seed=7)
+        np.testing.assert_allclose(r0, expected, rtol=1e-12, atol=0)
+        wear = np.linspace(1e-12, 3e-12, N) ** 1.5
+        s.set(names("wear", N), wear)
+        s.do_step(0.0, 5000.0)
+        r1 = s.get(names("roughness", N))
+        np.testing.assert_allclose(r1, rg.integrate_block(expected, wear, 5000.0), rtol=1e-12, atol=0)
+        n_bands = sum(1 for v in s.variables if v.startswith("band_level["))
+        lev = s.get(names("band_level", n_bands))
+        centre = s.get(names("band_centre", n_bands))
+        j = np.rint(10 * np.log10(centre)).astype(int)
+        np.testing.assert_allclose(lev, rg.band_levels(r1, L, j).level_dB, rtol=1e-12)
+        np.testing.assert_allclose(s.get(names("spectrum_level", N // 2)),
+                                   rg.harmonic_spectrum(r1, L).level_dB, rtol=1e-12)
+        assert s.get(["rms"])[0] == pytest.approx(rg.rms(r1), rel=1e-12)
+        assert s.get(["passages"])[0] == 5000.0
+        limit = s.get(names("band_limit", n_bands))
+        np.testing.assert_array_equal(np.isnan(limit), np.isnan(rg.iso3095_limit_for_bands(j)))
+    finally:
+        s.terminate()
+
+
+def test_store_state_save_change_restore_and_serialize(fmu_dir):
+    s = start_store(fmu_dir, **{"initial.kind": "random", "initial.seed": 1})
+    other = start_store(fmu_dir, name="other")
+    try:
+        w1, w2 = np.full(N, 1e-12), np.sin(np.arange(N)) * 1e-12
+        s.set(names("wear", N), w1)
+        s.do_step(0.0, 100.0)
+        saved = s.get_state()
+        assert saved.startswith(b"{")  # JSON, no pickle
+        s.set(names("wear", N), w2)
+        s.do_step(100.0, 100.0)
+        after = s.get(names("roughness", N))
+        s.set(names("wear", N), -w2)  # change the state
+        s.do_step(200.0, 50.0)
+        s.set_state(saved)
+        s.set(names("wear", N), w2)
+        s.do_step(100.0, 100.0)
+        np.testing.assert_array_equal(s.get(names("roughness", N)), after)
+        other.set_state(saved)  # into another instance
+        other.set(names("wear", N), w2)
+        other.do_step(100.0, 100.0)
+        np.testing.assert_array_equal(other.get(names("roughness", N)), after)
+        assert other.get(["passages"])[0] == 200.0
+    finally:
+        s.terminate()
+        other.terminate()
+
+
+def test_bad_input_gives_an_error_status_not_a_crash(fmu_dir):
+    s = start_store(fmu_dir)
+    try:
+        w = np.zeros(N)
+        w[2] = np.nan
+        s.set(names("wear", N), w)
+        with pytest.raises(SlaveError) as info:
+            s.do_step(0.0, 10.0)
+        assert info.value.status == "discard"
+        assert any("wear[3] = nan" in m for m in info.value.messages)
+        with pytest.raises(SlaveError):
+            s.do_step(0.0, -1.0)
+    finally:
+        s.terminate()
+
+
+def test_invalid_parameters_are_reported_at_the_first_step(fmu_dir, tmp_path):
+    s = start_store(fmu_dir, **{"initial.kind": "wavy"})
+    try:
+        with pytest.raises(SlaveError) as info:
+            s.do_step(0.0, 1.0)
+        assert any("'wavy'" in m for m in info.value.messages)
+    finally:
+        s.terminate()
+    s = start_store(fmu_dir, **{"numerics.grid_points": 65})
+    try:
+        with pytest.raises(SlaveError, match="numerics.grid_points = 65"):
+            s.do_step(0.0, 1.0)
+    finally:
+        s.terminate()
+    s = start_store(fmu_dir, **{"initial.kind": "csv", "initial.file": str(tmp_path / "missing.csv")})
+    try:
+        with pytest.raises(SlaveError, match="missing.csv"):
+            s.do_step(0.0, 1.0)
+    finally:
+        s.terminate()
+
+
+def test_local_slave_equals_fmu(fmu_dir):
+    s = start_store(fmu_dir, **{"initial.kind": "random", "initial.seed": 3})
+    loc = LocalSlave("loc", "RoughnessStore", {"grid_points": N, "wheels": 1})
+    loc.setup(0.0)
+    loc.set_parameters({"initial.kind": "random", "initial.seed": 3})
+    loc.exit_initialization()
+    try:
+        assert list(loc.variables) == list(s.variables)
+        w = np.cos(np.arange(N)) * 1e-12
+        for slave in (s, loc):
+            slave.set(names("wear", N), w)
+            slave.do_step(0.0, 1e4)
+        np.testing.assert_array_equal(s.get(names("roughness", N)), loc.get(names("roughness", N)))
+        assert s.get_state() == loc.get_state()
+    finally:
+        s.terminate()
+
+
+def test_vehicle_creepage_constant_and_table(fmu_dir, tmp_path):
+    v = FmuSlave("veh", fmu_dir / "VehicleCreepage.fmu")
+    v.setup(0.0)
+    v.exit_initialization()
+    out = ["creepage_long[1]", "creepage_lat[1]", "spin[1]"]
+    np.testing.assert_array_equal(v.get(out), [0.001, 0.0, 0.0])  # Table 1
+    v.terminate()
+    table = tmp_path / "creep.csv"
+    table.write_text("passages,creepage_long[1],creepage_lat[1],spin[1]\n0,0.001,0,0\n1000,0.004,0.002,0.5\n")
+    sched = CreepageSchedule.from_csv(table, 1, "linear")
+    v = FmuSlave("veh2", fmu_dir / "VehicleCreepage.fmu")
+    v.setup(0.0)
+    v.set_parameters({"schedule.file": str(table), "schedule.interpolation": "linear"})
+    v.exit_initialization()
+    try:
+        t = 0.0
+        for h in (250.0, 250.0, 1000.0):
+            got = v.get(out)
+            exp = sched.at(t)
+            np.testing.assert_allclose(got, [exp["creepage_long"][0], exp["creepage_lat"][0], exp["spin"][0]],
+                                       rtol=1e-12, atol=0)
+            v.do_step(t, h)
+            t += h
+        saved = v.get_state()
+        v.do_step(t, 10.0)
+        v.set_state(saved)
+        np.testing.assert_allclose(v.get(out), [0.004, 0.002, 0.5], rtol=1e-12)
+    finally:
+        v.terminate()
