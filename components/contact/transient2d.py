@@ -57,6 +57,22 @@ from .nonhertz import log_influence
 __all__ = ["box_qp", "RollingRecord", "RollingResult", "rolling_2d"]
 
 
+def _hertz_primitive(u):
+    u = np.clip(u, -1.0, 1.0)
+    return 0.5 * (u * np.sqrt(1.0 - u * u) + np.arcsin(u))
+
+
+def _panel_hertz(x, dx, centre, a, p0):
+    """Hertz pressure averaged over the panels [x - dx/2, x + dx/2] (Pa).
+
+    Panels at the edges of the patch receive the average over their loaded
+    part, so the bound mu p grows continuously as the edge sweeps over them.
+    """
+    u1 = (x - 0.5 * dx - centre) / a
+    u2 = (x + 0.5 * dx - centre) / a
+    return p0 * a / dx * (_hertz_primitive(u2) - _hertz_primitive(u1))
+
+
 def box_qp(A, w, g, state=None, max_iter: int = 100):
     """Solve ``min 1/2 q^T A q + w^T q`` subject to ``|q_i| <= g_i``.
 
@@ -162,7 +178,8 @@ def rolling_2d(x0, dx, n_rail, centres, creepage, *, mu, e_star, speed, ref_leng
         Friction coefficient, contact modulus [Pa], speed [m/s], kernel
         reference length [m].
     half_length, p0 : array (S,), optional
-        Hertz half-length [m] and peak pressure [Pa] at each step.
+        Hertz half-length [m] and peak pressure [Pa] at each step; the
+        pressure of each rail panel is the Hertz pressure averaged over it.
     pressure : callable, optional
         ``pressure(step, x) -> p`` on rail points x (instead of Hertz);
         must vanish outside a finite window.
@@ -207,11 +224,12 @@ def rolling_2d(x0, dx, n_rail, centres, creepage, *, mu, e_star, speed, ref_leng
             if a <= 0.0 or p0[n] <= 0.0:
                 prev_idx, prev_q, prev_state = np.zeros(0, dtype=int), np.zeros(0), {}
                 continue
-            lo = max(int(np.ceil((c - a - x0) / dx)), 0)
-            hi = min(int(np.floor((c + a - x0) / dx)), n_rail - 1)
+            lo = max(int(np.floor((c - a - x0) / dx + 0.5)), 0)
+            hi = min(int(np.ceil((c + a - x0) / dx - 0.5)), n_rail - 1)
             idx = np.arange(lo, hi + 1)
-            u = (X[idx] - c) / a
-            p = p0[n] * np.sqrt(np.clip(1.0 - u * u, 0.0, None))
+            p = _panel_hertz(X[idx], dx, c, a, p0[n])
+            keep = p > 0.0
+            idx, p = idx[keep], p[keep]
         else:
             p_all = np.asarray(pressure(n, X), dtype=float)
             idx = np.flatnonzero(p_all > 0.0)

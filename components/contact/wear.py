@@ -188,7 +188,9 @@ def _periodic_interp(values, pos, L):
 
 
 def _transient_wheel(params, F_w, kappa, roughness, xi, N, h,
-                     points_per_half_length=TRANSIENT_POINTS_PER_HALF_LENGTH, normal="hertz"):
+                     points_per_half_length=None, normal="hertz"):
+    if points_per_half_length is None:
+        points_per_half_length = TRANSIENT_POINTS_PER_HALF_LENGTH
     el, on, bad = _hertz_positions(params, F_w, kappa, "transient2d")
     if not on.any() or xi == 0.0:
         return np.zeros(N)
@@ -241,8 +243,11 @@ def _transient_wheel(params, F_w, kappa, roughness, xi, N, h,
             p[sl] = line_contact(xs, gap, P_c[n], el.e_star).pressure
             return p
 
+        # the loaded region may be long (several contact zones): keep the kernel
+        # positive definite over the search window
+        ref = max(width, (2 * hw + 1) * dx)
         res = rolling_2d(x0, dx, n_rail, centres, xi, mu=mu, e_star=el.e_star, speed=V,
-                         ref_length=width, pressure=pressure, count=count)
+                         ref_length=ref, pressure=pressure, count=count)
     else:
         onc = Fc > 0.0
         a_c, p0_c = hertz_line(np.where(onc, Fc, 1.0) / width, np.where(onc, kc, 1.0), el.e_star)
