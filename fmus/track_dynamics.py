@@ -35,9 +35,9 @@ class TrackDynamics(ScenarioSlave):
     def _ensure_sim(self) -> None:
         if self.sim is not None and self._built_for == self._params:
             return
+        params = self.build_parameters()
         from components.interaction import WheelTrackInteraction
 
-        params = self.build_parameters()
         self.sim = WheelTrackInteraction(params)
         self._built_for = dict(self._params)
 

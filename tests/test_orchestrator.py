@@ -1,0 +1,192 @@
+"""Orchestrated runs: fmu backend == local backend, resume == uninterrupted, SSP round trip, adaptivity."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from _railrough_fmu_fixtures import built_fmus, wear_available
+from _railrough_standin import install_if_missing
+from orchestrator.runner import export_ssp, resume, run
+from orchestrator.system import ScenarioError, read_ssp, system_from_scenario
+
+pytestmark = pytest.mark.skipif(not wear_available(), reason="components.contact.wear not available yet")
+
+N = 64
+SCENARIO = f"""
+[numerics]
+grid_points = {N}
+min_wavelength_m = {0.6 / 31!r}
+
+[run]
+passages = 30000
+block = 10000
+[run.initial]
+kind = "random"
+seed = 11
+level_offset_dB = -30.0
+"""
+ARRAYS = ("passages", "block_size", "roughness", "wear", "rms", "band_level", "spectrum_level")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def physics():
+    install_if_missing()
+
+
+@pytest.fixture(scope="module")
+def scenario(tmp_path_factory):
+    path = tmp_path_factory.mktemp("scenario") / "small.toml"
+    path.write_text(SCENARIO)
+    return path
+
+
+@pytest.fixture(scope="module")
+def fmus():
+    return built_fmus(N, 1)
+
+
+def load(directory):
+    with xr.open_dataset(directory / "results.nc") as ds:
+        return {k: ds[k].values.copy() for k in ARRAYS}, dict(ds.attrs)
+
+
+def assert_same(a, b):
+    for k in ARRAYS:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+@pytest.fixture(scope="module")
+def reference(scenario, fmus, tmp_path_factory):
+    out = tmp_path_factory.mktemp("fmu_gs")
+    result = run(scenario, out, backend="fmu", fmu_dir=fmus, quiet=True, plots=False)
+    return out, result
+
+
+def test_fmu_backend_equals_local_backend(reference, scenario, tmp_path):
+    out, result = reference
+    assert result["finished"] and result["blocks"] == 3 and result["passages"] == 30000.0
+    local = run(scenario, tmp_path, backend="local", quiet=True, plots=False)
+    assert local["finished"]
+    a, attrs = load(out)
+    b, _ = load(tmp_path)
+    assert_same(a, b)
+    assert a["roughness"].shape == (4, N)
+    assert np.all(np.abs(a["roughness"].mean(axis=1)) < 1e-20)
+    assert not np.array_equal(a["roughness"][0], a["roughness"][-1])  # it grows
+    assert attrs["track.rail.density_kg_m3"] == 7850.0 and attrs["store.initial.kind"] == "random"
+    assert json.loads(attrs["run_settings"])["run"]["algorithm"] == "gauss-seidel"
+
+
+def test_gauss_seidel_block_is_store_track_contact_store(reference):
+    """In Gauss-Seidel the store integrates exactly the wear recorded for the block."""
+    out, _ = reference
+    a, _ = load(out)
+    for k in range(1, 4):
+        new = a["roughness"][k - 1] - a["block_size"][k] * a["wear"][k]
+        np.testing.assert_allclose(a["roughness"][k], new - new.mean(), rtol=0, atol=1e-22)
+
+
+def test_jacobi_differs_and_matches_across_backends(scenario, fmus, reference, tmp_path):
+    a = run(scenario, tmp_path / "f", backend="fmu", fmu_dir=fmus, quiet=True, plots=False,
+            overrides={"algorithm": "jacobi"})
+    b = run(scenario, tmp_path / "l", backend="local", quiet=True, plots=False, overrides={"algorithm": "jacobi"})
+    assert a["finished"] and b["finished"]
+    ja, _ = load(tmp_path / "f")
+    jb, _ = load(tmp_path / "l")
+    assert_same(ja, jb)
+    gs, _ = load(reference[0])
+    np.testing.assert_array_equal(ja["roughness"][1], gs["roughness"][1])  # same first block
+    assert not np.array_equal(ja["roughness"][-1], gs["roughness"][-1])
+
+
+@pytest.mark.parametrize("backend", ["local", "fmu"])
+def test_interrupted_and_resumed_equals_uninterrupted(backend, scenario, fmus, reference, tmp_path):
+    first = run(scenario, tmp_path, backend=backend, fmu_dir=fmus, quiet=True, plots=False, max_blocks=2)
+    assert not first["finished"] and first["blocks"] == 2
+    assert not (tmp_path / "results.nc").exists()
+    done = resume(tmp_path, quiet=True, plots=False)
+    assert done["finished"] and done["blocks"] == 3
+    a, _ = load(tmp_path)
+    b, _ = load(reference[0])
+    assert_same(a, b)
+
+
+def test_resume_after_kill(scenario, fmus, reference, tmp_path):
+    """A run killed (SIGKILL) after its second checkpoint resumes to the uninterrupted result."""
+    code = (
+        "import sys, os, signal; sys.path[:0] = sys.argv[1:3]\n"
+        "from _railrough_standin import install_if_missing; install_if_missing()\n"
+        "from orchestrator import master as m\n"
+        "write = m.Checkpointer.write\n"
+        "def killing(self, master):\n"
+        "    path = write(self, master)\n"
+        "    if master.state.block == 2: os.kill(os.getpid(), signal.SIGKILL)\n"
+        "    return path\n"
+        "m.Checkpointer.write = killing\n"
+        "from orchestrator.runner import run\n"
+        f"run({str(scenario)!r}, {str(tmp_path)!r}, backend='fmu', fmu_dir={str(fmus)!r}, quiet=True, plots=False)\n"
+    )
+    import os
+    here = os.path.dirname(__file__)
+    proc = subprocess.run([sys.executable, "-c", code, here, os.getcwd()], capture_output=True, text=True)
+    assert proc.returncode == -9, proc.stderr
+    assert (tmp_path / "checkpoints" / "latest").read_text() == "00000002"
+    done = resume(tmp_path, quiet=True, plots=False)
+    assert done["finished"]
+    a, _ = load(tmp_path)
+    b, _ = load(reference[0])
+    assert_same(a, b)
+
+
+def test_exported_ssp_runs_to_the_same_result(scenario, reference, tmp_path):
+    ssp = export_ssp(scenario, tmp_path / "system.ssp")
+    system = read_ssp(ssp, tmp_path / "x")
+    assert {c.name for c in system.components} == {"store", "track", "contact", "vehicle"}
+    assert len(system.connections) == 4 * N + 3
+    assert system.component("store").parameters["initial.seed"] == 11
+    out = tmp_path / "run"
+    result = run(ssp, out, backend="fmu", quiet=True, plots=False)
+    assert result["finished"]
+    a, _ = load(out)
+    b, _ = load(reference[0])
+    assert_same(a, b)
+
+
+def test_adaptive_blocks_limit_the_profile_change(scenario, tmp_path):
+    limit = 2e-9
+    result = run(scenario, tmp_path, backend="local", quiet=True, plots=True,
+                 overrides={"adaptive": True, "max_change_m": limit, "block": 20000.0})
+    assert result["finished"] and result["passages"] == 30000.0
+    with xr.open_dataset(tmp_path / "results.nc") as ds:
+        change = ds["max_change"].values[1:]
+        sizes = ds["block_size"].values[1:]
+    assert np.all(change <= 1.5 * limit)
+    assert sizes.sum() == pytest.approx(30000.0, rel=1e-12)
+    assert result["rejected_blocks"] >= 1  # the first 20000-passage block was too large
+    assert (tmp_path / "profiles.png").stat().st_size > 1000 and (tmp_path / "spectra.png").exists()
+    assert (tmp_path / "summary.csv").read_text().count("\n") == sizes.size + 2
+
+
+def test_scenario_errors_are_listed(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[run]\nblock = -5\nalgorithm = 'newton'\n[rails]\nx = 1\n")
+    with pytest.raises(ScenarioError) as info:
+        system_from_scenario(bad)
+    assert any("[rails]" in p for p in info.value.problems)
+    bad.write_text("[run]\nblock = -5\nalgorithm = 'newton'\n")
+    with pytest.raises(ScenarioError) as info:
+        system_from_scenario(bad)
+    assert len(info.value.problems) == 2
+
+
+def test_invalid_parameter_value_fails_the_run_with_its_name(scenario, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(SCENARIO + "\n[pad]\nstiffness_N_m = -1.0\n")
+    proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(bad), "--backend", "local",
+                           "--out", str(tmp_path / "o"), "--quiet", "--no-plots"], capture_output=True, text=True)
+    assert proc.returncode == 1
+    assert "pad.stiffness_N_m = -1.0" in proc.stdout
