@@ -62,6 +62,8 @@ class RailroughSlave(Fmi2Slave):
         self._failure: str | None = None
         self._dirty = True
         self._initialised = False
+        self._in_init = False
+        self._init_params: dict[str, Any] | None = None
         self.define()
 
     # ------------------------------------------------------ declaring ----
@@ -169,8 +171,20 @@ class RailroughSlave(Fmi2Slave):
         return self._scalars[name]
 
     def _refresh(self) -> None:
-        """Recompute the outputs if an input changed (direct feedthrough)."""
-        if not self._dirty or not self._initialised or self._failure:
+        """Recompute the outputs if an input changed (direct feedthrough).
+
+        In initialisation mode the outputs are computed from the current
+        parameters (so that a master can propagate initial values).
+        """
+        if not self._dirty or self._failure:
+            return
+        if self._in_init:
+            try:
+                self._ensure_initialised()
+            except Exception as exc:  # noqa: BLE001
+                self._fail(f"initialisation failed: {_text(exc)}")
+                return
+        if not self._initialised:
             return
         try:
             self.check_inputs()
@@ -199,11 +213,22 @@ class RailroughSlave(Fmi2Slave):
                 raise ValueError(f"input {label} = {float(arr[tuple(bad[0])])!r} is not finite")
 
     # -------------------------------------------------- FMI callbacks ----
+    def _ensure_initialised(self) -> None:
+        if self._initialised and self._init_params == self._params:
+            return
+        self._initialised = False
+        self.initialise()
+        self._initialised = True
+        self._init_params = dict(self._params)
+        self._dirty = True
+
+    def enter_initialization_mode(self):
+        self._in_init = True
+
     def exit_initialization_mode(self):
+        self._in_init = False
         try:
-            self.initialise()
-            self._initialised = True
-            self._dirty = True
+            self._ensure_initialised()
         except Exception as exc:  # noqa: BLE001
             self._fail(f"initialisation failed: {_text(exc)}")
 
@@ -275,6 +300,7 @@ class RailroughSlave(Fmi2Slave):
             self._scalars.update(state["scalars"])
             self._failure = state["failure"]
             self._initialised = bool(state["initialised"])
+            self._init_params = dict(self._params) if self._initialised else None
             self.restore_internal_state(state["internal"])
             self._dirty = True
         except Exception as exc:  # noqa: BLE001

@@ -1,0 +1,54 @@
+"""libcosim (libcosimpy) runs the exported SSP and reproduces the Jacobi master (1e-9 relative)."""
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from _railrough_fmu_fixtures import wear_available
+from _railrough_standin import install_if_missing
+from orchestrator.runner import export_ssp, run
+
+libcosim = pytest.importorskip("libcosimpy.CosimExecution")
+pytestmark = pytest.mark.skipif(not wear_available(), reason="components.contact.wear not available yet")
+
+N = 64
+SCENARIO = f"""
+[numerics]
+grid_points = {N}
+min_wavelength_m = {0.6 / 31!r}
+[run]
+passages = 30000
+block = 10000
+algorithm = "jacobi"
+[run.initial]
+kind = "random"
+seed = 5
+level_offset_dB = -30.0
+"""
+NS = 10**9  # libcosim counts time in nanoseconds: one "second" is one passage here
+
+
+def test_libcosim_runs_the_exported_ssp_like_the_jacobi_master(tmp_path):
+    from libcosimpy.CosimObserver import CosimObserver
+
+    install_if_missing()
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(SCENARIO)
+    ssp = export_ssp(scenario, tmp_path / "system.ssp")
+    result = run(ssp, tmp_path / "jacobi", backend="fmu", quiet=True, plots=False)
+    assert result["finished"]
+    with xr.open_dataset(tmp_path / "jacobi" / "results.nc") as ds:
+        mine = ds["roughness"].values.copy()
+
+    ex = libcosim.CosimExecution.from_ssp_file(str(ssp), step_size=10_000 * NS)
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(obs)
+    index = {s.name.decode(): s.index for s in ex.slave_infos()}
+    refs = {v.name.decode(): v.reference for v in ex.slave_variables(index["store"])}
+    vr = [refs[f"roughness[{i}]"] for i in range(1, N + 1)]
+    for k in range(1, 4):
+        assert ex.step(1)
+        theirs = np.array(obs.last_real_values(index["store"], vr))
+        scale = np.max(np.abs(mine[k]))
+        assert scale > 0
+        assert np.max(np.abs(theirs - mine[k])) <= 1e-9 * scale, k
