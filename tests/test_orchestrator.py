@@ -148,12 +148,13 @@ def test_exported_ssp_runs_to_the_same_result(scenario, reference, tmp_path):
     assert {c.name for c in system.components} == {"store", "track", "contact", "vehicle"}
     assert len(system.connections) == 4 * N + 3
     assert system.component("store").parameters["initial.seed"] == 11
-    out = tmp_path / "run"
-    result = run(ssp, out, backend="fmu", quiet=True, plots=False)
-    assert result["finished"]
-    a, _ = load(out)
     b, _ = load(reference[0])
-    assert_same(a, b)
+    for backend in ("fmu", "local"):
+        out = tmp_path / backend
+        result = run(ssp, out, backend=backend, quiet=True, plots=False)
+        assert result["finished"]
+        a, _ = load(out)
+        assert_same(a, b)
 
 
 def test_adaptive_blocks_limit_the_profile_change(scenario, tmp_path):
@@ -190,3 +191,31 @@ def test_invalid_parameter_value_fails_the_run_with_its_name(scenario, tmp_path)
                            "--out", str(tmp_path / "o"), "--quiet", "--no-plots"], capture_output=True, text=True)
     assert proc.returncode == 1
     assert "pad.stiffness_N_m = -1.0" in proc.stdout
+
+
+def test_two_wheels_local_run(tmp_path):
+    scen = tmp_path / "two.toml"
+    scen.write_text(SCENARIO.replace("[run]", "[operation]\nwheel_offsets_m = [0.0, 2.5]\n\n[run]")
+                    .replace("passages = 30000", "passages = 20000"))
+    result = run(scen, tmp_path / "o", backend="local", quiet=True, plots=False)
+    assert result["finished"]
+    with xr.open_dataset(tmp_path / "o" / "results.nc") as ds:
+        assert ds.attrs["track.operation.wheel_offsets_m[2]"] == 2.5
+        assert ds["roughness"].shape == (3, N)
+
+
+def test_build_fmus_command_with_wheel_offsets(tmp_path):
+    from fmpy.validation import validate_fmu
+
+    proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "build-fmus", "--out", str(tmp_path),
+                           "--grid-points", "32", "--wheel-offsets", "0,2.5"], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    for name in ("RoughnessStore", "TrackDynamics", "ContactWear", "VehicleCreepage"):
+        assert validate_fmu(str(tmp_path / f"{name}.fmu")) == []
+    from fmpy import read_model_description
+    md = read_model_description(str(tmp_path / "ContactWear.fmu"))
+    names = {v.name for v in md.modelVariables}
+    assert {"force[2,32]", "spin[2]", "operation.wheel_offsets_m[2]"} <= names and "force[3,1]" not in names
+    proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "build-fmus", "--out", str(tmp_path / "x"),
+                           "--wheels", "3"], capture_output=True, text=True)
+    assert proc.returncode == 1 and "--wheel-offsets" in proc.stdout
