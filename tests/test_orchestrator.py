@@ -157,8 +157,10 @@ def test_exported_ssp_runs_to_the_same_result(scenario, reference, tmp_path):
         assert_same(a, b)
 
 
-def test_adaptive_blocks_limit_the_profile_change(scenario, tmp_path):
-    limit = 2e-9
+def test_adaptive_blocks_limit_the_profile_change(scenario, reference, tmp_path):
+    ref, _ = load(reference[0])
+    # a third of the change of the first 10,000-passage block: a 20,000-passage block is too large
+    limit = float(np.max(np.abs(ref["roughness"][1] - ref["roughness"][0]))) / 3
     result = run(scenario, tmp_path, backend="local", quiet=True, plots=True,
                  overrides={"adaptive": True, "max_change_m": limit, "block": 20000.0})
     assert result["finished"] and result["passages"] == 30000.0
@@ -168,6 +170,7 @@ def test_adaptive_blocks_limit_the_profile_change(scenario, tmp_path):
     assert np.all(change <= 1.5 * limit)
     assert sizes.sum() == pytest.approx(30000.0, rel=1e-12)
     assert result["rejected_blocks"] >= 1  # the first 20000-passage block was too large
+    assert 5 <= sizes.size <= 40
     assert (tmp_path / "profiles.png").stat().st_size > 1000 and (tmp_path / "spectra.png").exists()
     assert (tmp_path / "summary.csv").read_text().count("\n") == sizes.size + 2
 
