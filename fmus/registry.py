@@ -8,6 +8,7 @@ name to run the same classes without FMI binaries.
 
 from __future__ import annotations
 
+import hashlib
 import importlib
 from typing import Sequence
 
@@ -64,7 +65,9 @@ def class_attributes(structure: dict) -> dict:
 
 def module_name(name: str, structure: dict) -> str:
     """Unique script module name of an FMU (all pythonfmu FMUs share one interpreter)."""
-    return f"railrough_fmu_{name.lower()}_n{structure['grid_points']}_w{structure['wheels']}"
+    offsets = ",".join(repr(float(v)) for v in structure["wheel_offsets"])
+    digest = hashlib.sha1(offsets.encode()).hexdigest()[:8]
+    return f"railrough_fmu_{name.lower()}_n{structure['grid_points']}_w{structure['wheels']}_{digest}"
 
 
 def slave_class(name: str, **structure):
