@@ -222,3 +222,20 @@ def test_build_fmus_command_with_wheel_offsets(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "orchestrator.cli", "build-fmus", "--out", str(tmp_path / "x"),
                            "--wheels", "3"], capture_output=True, text=True)
     assert proc.returncode == 1 and "--wheel-offsets" in proc.stdout
+
+
+def test_cli_default_run_local(tmp_path, capsys):
+    """``railrough run`` without a scenario: Table 1 defaults, one wheel, smooth rail (shortened)."""
+    from orchestrator.cli import main
+
+    out = tmp_path / "default"
+    code = main(["run", "--backend", "local", "--passages", "20000", "--out", str(out), "--no-plots"])
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["finished"] and summary["blocks"] == 2
+    with xr.open_dataset(out / "results.nc") as ds:
+        assert ds.sizes["x"] == 600 and ds.attrs["track.operation.speed_m_s"] == 40.0
+        assert ds.attrs["contact.contact.model"] == "carter" and ds.attrs["store.initial.kind"] == "smooth"
+        assert np.all(ds["roughness"].values[0] == 0.0) and ds["rms"].values[-1] > 0
+        assert ds["block_size"].values[1] == 10000.0
+
