@@ -20,9 +20,10 @@ length; for long wavelengths it tends to Hertz with 1/R_eff = 1/R - r''
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
-from scipy.linalg import toeplitz
+from scipy.linalg import solve_toeplitz, toeplitz
 
 __all__ = ["LineContact", "log_influence", "line_contact"]
 
@@ -85,7 +86,15 @@ class LineContact:
         return 0.5 * (hi - lo)
 
 
-def line_contact(x, gap, force_per_width, e_star, max_iter: int = 200) -> LineContact:
+@lru_cache(maxsize=16)
+def _cached_influence(n: int, dx: float, e_star: float, ref_length: float) -> np.ndarray:
+    A = log_influence(n, dx, e_star, ref_length)
+    A.setflags(write=False)
+    return A
+
+
+def line_contact(x, gap, force_per_width, e_star, max_iter: int = 200,
+                 initial_active=None) -> LineContact:
     """Normal pressure of a 2D line contact with an arbitrary undeformed gap.
 
     Parameters
@@ -98,6 +107,8 @@ def line_contact(x, gap, force_per_width, e_star, max_iter: int = 200) -> LineCo
         Load per unit width P [N/m], > 0.
     e_star : float
         Contact modulus [Pa].
+    initial_active : array (M,) of bool, optional
+        Warm start of the contact set (e.g. the previous wheel position's).
 
     Returns
     -------
@@ -120,27 +131,38 @@ def line_contact(x, gap, force_per_width, e_star, max_iter: int = 200) -> LineCo
     if not np.allclose(np.diff(x), dx, rtol=1e-9, atol=0.0) or dx <= 0:
         raise ValueError("x must be equally spaced and increasing")
     M = x.size
-    A = log_influence(M, dx, e_star, ref_length=4.0 * (x[-1] - x[0]))
+    # reference length from the grid size only, so the matrix can be reused
+    A = _cached_influence(M, float(round(dx, 15)), float(e_star), float(round(4.0 * M * dx, 12)))
     # initial active set: the panels within a Hertz-sized neighbourhood of the minimum gap
     i0 = int(np.argmin(h0))
     curv = max((h0[min(i0 + 1, M - 1)] - 2 * h0[i0] + h0[max(i0 - 1, 0)]) / dx**2, 1e-12)
     a_guess = np.sqrt(4.0 * P / (np.pi * e_star * curv))
     active = np.abs(x - x[i0]) <= max(0.5 * a_guess, 2 * dx)
+    if initial_active is not None:
+        init = np.asarray(initial_active, dtype=bool)
+        if init.shape == active.shape and init.any():
+            active = init.copy()
     p = np.zeros(M)
     delta = 0.0
     for it in range(1, max_iter + 1):
         idx = np.flatnonzero(active)
         n = idx.size
-        K = np.empty((n + 1, n + 1))
-        K[:n, :n] = A[np.ix_(idx, idx)]
-        K[:n, n] = -1.0
-        K[n, :n] = dx
-        K[n, n] = 0.0
-        rhs = np.concatenate([-h0[idx], [P]])
-        sol = np.linalg.solve(K, rhs)
         p[:] = 0.0
-        p[idx] = sol[:n]
-        delta = sol[n]
+        if idx[-1] - idx[0] + 1 == n:
+            # one contact zone: A restricted to it is Toeplitz (Levinson, no BLAS)
+            y = solve_toeplitz(A[: n, 0], np.column_stack([-h0[idx], np.ones(n)]))
+            delta = (P / dx - y[:, 0].sum()) / y[:, 1].sum()
+            p[idx] = y[:, 0] + delta * y[:, 1]
+        else:
+            K = np.empty((n + 1, n + 1))
+            K[:n, :n] = A[np.ix_(idx, idx)]
+            K[:n, n] = -1.0
+            K[n, :n] = dx
+            K[n, n] = 0.0
+            rhs = np.concatenate([-h0[idx], [P]])
+            sol = np.linalg.solve(K, rhs)
+            p[idx] = sol[:n]
+            delta = sol[n]
         neg = p < 0.0
         if neg.any():
             active &= ~neg

@@ -49,7 +49,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.linalg import cho_factor, cho_solve
+from scipy.linalg import solve_toeplitz
 from scipy.optimize import lsq_linear
 
 from .nonhertz import log_influence
@@ -73,7 +73,12 @@ def _panel_hertz(x, dx, centre, a, p0):
     return p0 * a / dx * (_hertz_primitive(u2) - _hertz_primitive(u1))
 
 
-def box_qp(A, w, g, state=None, max_iter: int = 100):
+def _contiguous(mask: np.ndarray) -> bool:
+    idx = np.flatnonzero(mask)
+    return idx.size > 0 and idx[-1] - idx[0] + 1 == idx.size
+
+
+def box_qp(A, w, g, state=None, max_iter: int = 100, toeplitz_col=None):
     """Solve ``min 1/2 q^T A q + w^T q`` subject to ``|q_i| <= g_i``.
 
     Parameters
@@ -83,6 +88,10 @@ def box_qp(A, w, g, state=None, max_iter: int = 100):
     g : (n,) bounds >= 0 (g = 0 forces q = 0)
     state : (n,) int, optional
         Warm start: 0 free (stick), +1 / -1 at the upper / lower bound (slip).
+    toeplitz_col : (n,), optional
+        First column of A when A is symmetric Toeplitz (equally spaced
+        panels): a contiguous free set is then solved by Levinson recursion
+        (O(n^2), no threaded BLAS).
 
     Returns
     -------
@@ -103,7 +112,10 @@ def box_qp(A, w, g, state=None, max_iter: int = 100):
         if free.any():
             bound = ~free
             rhs = -(w[free] + A[np.ix_(free, bound)] @ q[bound])
-            q[free] = cho_solve(cho_factor(A[np.ix_(free, free)]), rhs)
+            if toeplitz_col is not None and _contiguous(free):
+                q[free] = solve_toeplitz(toeplitz_col[: int(free.sum())], rhs)
+            else:
+                q[free] = np.linalg.solve(A[np.ix_(free, free)], rhs)
             viol = free & (np.abs(q) > g)
             if viol.any():
                 st[viol] = np.sign(q[viol]).astype(np.int8)
@@ -261,7 +273,8 @@ def rolling_2d(x0, dx, n_rail, centres, creepage, *, mu, e_star, speed, ref_leng
             u_old = np.zeros(idx.size)
         w = xi[n] * speed * dt - u_old
         st0 = np.array([prev_state.get(i, 0) for i in idx.tolist()], dtype=np.int8)
-        q, grad, st = box_qp(A, w, mu * p, st0)
+        tcol = col[: idx.size] if idx[-1] - idx[0] + 1 == idx.size else None
+        q, grad, st = box_qp(A, w, mu * p, st0, toeplitz_col=tcol)
         slip = grad / dt
         if count[n]:
             # work of the traction over this step's slip, the traction taken as

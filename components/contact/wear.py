@@ -56,6 +56,9 @@ MODELS = ("carter", "transient2d", "fastsim")
 LINE_ELEMENTS = 200
 #: rail points per Hertz half-length of the transient model
 TRANSIENT_POINTS_PER_HALF_LENGTH = 20
+#: transient model: below this fraction of 1/R_wheel the relative curvature
+#: 1/R_eff is taken as non-Hertzian (the normal pressure is then solved on the profile)
+NONHERTZ_CURVATURE_FRACTION = 0.25
 
 
 # ------------------------------------------------------------- inputs -----
@@ -191,7 +194,7 @@ def _transient_wheel(params, F_w, kappa, roughness, xi, N, h,
                      points_per_half_length=None, normal="hertz"):
     if points_per_half_length is None:
         points_per_half_length = TRANSIENT_POINTS_PER_HALF_LENGTH
-    el, on, bad = _hertz_positions(params, F_w, kappa, "transient2d")
+    el, on, _ = _hertz_positions(params, F_w, kappa, "transient2d")
     if not on.any() or xi == 0.0:
         return np.zeros(N)
     L = params.sleeper.spacing_m
@@ -199,16 +202,17 @@ def _transient_wheel(params, F_w, kappa, roughness, xi, N, h,
     mu = params.contact.friction_coefficient
     V = params.operation.speed_m_s
     R = params.wheel.radius_m
-    good = on & ~bad
-    kap_ok = np.where(good, kappa, 1.0 / R)
-    a_k, _ = hertz_line(np.where(on, F_w, 1.0) / width, kap_ok, el.e_star)
+    # where the rail is nearly as concave as the wheel is convex (R_eff > 4 R,
+    # including 1/R_eff <= 0) the contact no longer follows Hertz: the
+    # non-Hertzian normal solution on the rough profile is used there
+    k_min = NONHERTZ_CURVATURE_FRACTION / R
+    bad = on & (kappa < k_min)
+    a_k, _ = hertz_line(np.where(on, F_w, 1.0) / width, np.maximum(kappa, k_min), el.e_star)
     a_min = float(a_k[on].min())
     a_max = float(a_k[on].max())
-    if bad.any():
-        a_max *= 3.0
     m = max(1, int(math.ceil(h / (a_min / points_per_half_length))))
     dx = h / m
-    n_warm = int(math.ceil(8.0 * a_max / dx))
+    n_warm = int(math.ceil(10.0 * a_max / dx))
     S = N * m
     steps = np.arange(-n_warm, S)
     centres = steps * dx
@@ -219,11 +223,11 @@ def _transient_wheel(params, F_w, kappa, roughness, xi, N, h,
     n_rail = i0 + S + pad
     x0 = -i0 * dx
     count = steps >= 0
-    use_nonhertz = normal == "nonhertz" or (bad.any())
+    use_nonhertz = normal == "nonhertz" or bool(bad.any())
     if use_nonhertz:
         X = x0 + dx * np.arange(n_rail)
         r_rail = _periodic_interp(roughness, X, L)
-        hw = int(math.ceil(2.0 * a_max / dx)) + 2
+        hw = int(math.ceil(1.4 * a_max / dx)) + 2
         P_c = Fc / width
 
         def pressure(n, Xr):
@@ -233,15 +237,19 @@ def _transient_wheel(params, F_w, kappa, roughness, xi, N, h,
             c = centres[n]
             ic = int(round((c - x0) / dx))
             sl = slice(max(ic - hw, 0), min(ic + hw + 1, Xr.size))
-            if normal == "hertz" and kc[n] > 0.0:
+            if normal == "hertz" and kc[n] >= k_min:
                 a, p0 = hertz_line(P_c[n], kc[n], el.e_star)
                 u = (Xr[sl] - c) / a
                 p[sl] = p0 * np.sqrt(np.clip(1.0 - u * u, 0.0, None))
                 return p
             xs = Xr[sl]
             gap = (xs - c) ** 2 / (2.0 * R) - (r_rail[sl] - _periodic_interp(roughness, np.array([c]), L)[0])
-            p[sl] = line_contact(xs, gap, P_c[n], el.e_star).pressure
+            init = last_active[sl] if last_active.any() else None
+            p[sl] = line_contact(xs, gap, P_c[n], el.e_star, initial_active=init).pressure
+            last_active[:] = p > 0.0
             return p
+
+        last_active = np.zeros(n_rail, dtype=bool)
 
         # the loaded region may be long (several contact zones): keep the kernel
         # positive definite over the search window
