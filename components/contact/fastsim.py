@@ -173,7 +173,6 @@ def fastsim(a, b, normal_force, xi, eta=0.0, phi=0.0, *, mu, G, nu, speed=1.0,
     qy = np.zeros_like(ay)
     fx = np.zeros_like(ay)
     fy = np.zeros_like(ay)
-    mz = np.zeros_like(ay)
     pw = np.zeros_like(ay)
     stick_area = np.zeros_like(ay)
     B = a.size
@@ -183,40 +182,43 @@ def fastsim(a, b, normal_force, xi, eta=0.0, phi=0.0, *, mu, G, nu, speed=1.0,
         ST = np.empty((B, ny, nx), dtype=bool)
         PD = np.empty((B, ny, nx))
         X = np.empty((B, ny, nx))
-    x_prev = ay
+    # per step: qh = q - step * (wx, eta/L2 + phi x_mid/L3); x = c_i a_y with
+    # c_i = 1 - (2i + 1)/nx, so the bound is gmax (1 - c_i^2) and x_mid = cm a_y
+    wyc = eta_l2 * dx            # constant part of the lateral increment per full step
+    wyx = phi_l3 * ay * dx       # spin part, times cm
+    wxd = wx * dx
+    kslip = (0.5 * speed) * Lc / dx  # dens = kslip / f * ((q_old + q) . (qh - q)), f = step/dx
+    mzc = np.zeros_like(ay)
+    c_prev = 1.0
     for i in range(nx):
-        x_i = ay * (1.0 - (2.0 * i + 1.0) / nx)
-        step = x_prev - x_i
-        xm = 0.5 * (x_prev + x_i)
-        qhx = qx - step * wx
-        qhy = qy - step * (eta_l2 + phi_l3 * xm)
-        g = gmax * (1.0 - (x_i / ay) ** 2)
-        mag = np.hypot(qhx, qhy)
-        slide = mag > g
-        scale = np.where(slide, g / np.where(mag > 0, mag, 1.0), 1.0)
-        qx_old, qy_old = qx, qy
-        qx = qhx * scale
-        qy = qhy * scale
-        sx = -speed * Lc * (qhx - qx) / step
-        sy = -speed * Lc * (qhy - qy) / step
+        ci = 1.0 - (2.0 * i + 1.0) / nx
+        f = 0.5 if i == 0 else 1.0
+        cm = 0.5 * (c_prev + ci)
+        qhx = qx - f * wxd
+        qhy = qy - f * (wyc + cm * wyx)
+        mag2 = qhx * qhx + qhy * qhy
+        g = gmax * (1.0 - ci * ci)
+        slide = mag2 > g * g
+        scale = np.where(slide, g / np.sqrt(np.where(slide, mag2, 1.0)), 1.0)
+        nqx = qhx * scale
+        nqy = qhy * scale
+        dens = (kslip / f) * ((qx + nqx) * (qhx - nqx) + (qy + nqy) * (qhy - nqy))
+        qx, qy = nqx, nqy
         fx += qx
         fy += qy
-        mz += x_i * qy - y * qx
-        # work of the traction over the slip of this step, the traction taken
-        # as the mean of its values at the ends of the step (the discrete form
-        # that keeps the steady-rolling power identity)
-        dens = -0.5 * ((qx_old + qx) * sx + (qy_old + qy) * sy)
+        mzc += ci * qy
         pw += dens
         stick_area += ~slide
         if fields:
             T[:, :, i, 0] = qx
             T[:, :, i, 1] = qy
-            S[:, :, i, 0] = sx
-            S[:, :, i, 1] = sy
+            S[:, :, i, 0] = (-speed / dx / f) * Lc * (qhx - qx)
+            S[:, :, i, 1] = (-speed / dx / f) * Lc * (qhy - qy)
             ST[:, :, i] = ~slide
-            X[:, :, i] = x_i
+            X[:, :, i] = ci * ay
             PD[:, :, i] = dens
-        x_prev = x_i
+        c_prev = ci
+    mz = ay * mzc - y * fx
     area = dx * dy
     red = lambda f: (f * area).sum(axis=1).reshape(shape)  # noqa: E731
     total_area = area.sum(axis=1) * nx
