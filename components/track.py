@@ -29,6 +29,33 @@ from .parameters import Parameters
 
 __all__ = ["TrackModel"]
 
+# Laurent coefficients of csc^2(t) - 1/t^2 = sum_k _CSC2[k] t^(2k).
+_CSC2 = np.array([1 / 3, 1 / 15, 2 / 189, 1 / 675, 2 / 10395, 1382 / 58046625, 4 / 1403325])
+
+
+def _csc_sums(theta):
+    """``sum_{m != 0} (theta + pi m)^-2`` and ``^-4`` for ``|theta| <= pi/2``.
+
+    Closed forms ``csc^2 - 1/t^2`` and ``csc^4 - (2/3) csc^2 - 1/t^4``, by their
+    Taylor series near ``theta = 0`` where the closed forms cancel.
+    """
+    t = np.asarray(theta, dtype=float)
+    small = np.abs(t) < 0.25
+    ts = np.where(small, t, 0.0)
+    t2 = ts * ts
+    # Series: s2 = sum a_k t^2k ; s4 = s2^2 + (2/t^2) s2 - (2/3)(s2 + 1/t^2) + 1/t^4 - 1/t^4 reduced below.
+    a = _CSC2
+    s2_ser = sum(a[k] * t2**k for k in range(len(a)))
+    # csc^4 - (2/3)csc^2 - 1/t^4 with csc^2 = 1/t^2 + s2:  s2^2 + 2 s2 / t^2 - (2/3)/t^2 - (2/3) s2
+    # = s2^2 - (2/3) s2 + 2 (s2 - 1/3) / t^2, and (s2 - 1/3)/t^2 = sum_{k>=1} a_k t^(2k-2).
+    tail = sum(a[k] * t2 ** (k - 1) for k in range(1, len(a)))
+    s4_ser = s2_ser**2 - (2 / 3) * s2_ser + 2 * tail
+    tb = np.where(small, 1.0, t)
+    csc2 = 1.0 / np.sin(tb) ** 2
+    s2_cf = csc2 - 1.0 / tb**2
+    s4_cf = csc2**2 - (2 / 3) * csc2 - 1.0 / tb**4
+    return np.where(small, s2_ser, s2_cf), np.where(small, s4_ser, s4_cf)
+
 
 @dataclass(frozen=True)
 class TrackModel:
@@ -166,6 +193,28 @@ class TrackModel:
         cq = np.cos(np.asarray(q) * self.spacing)
         s = (0.5j / beta) * (1 - z * z) / (1 - 2 * z * cq + z * z)
         return (A * s).sum(axis=0)
+
+    def lattice_remainder(self, q, omega, terms: int = 48) -> np.ndarray:
+        """Lattice sum without its ``m = 0`` term, ``(1/L) sum_{m != 0} 1/D(q_m, omega)``.
+
+        Needed where ``D(q, omega)`` is small (``q -> 0`` with ``omega -> 0``),
+        when ``G - 1/(L D(q))`` would cancel catastrophically.  The two leading
+        terms of ``1/D ~ 1/(kGA g^2) + c4/g^4`` are summed in closed form
+        (``sum_m (theta + pi m)^-2 = csc^2 theta``) and the rest directly over
+        ``|m| <= terms``.  Valid for ``|q| <= pi/L``.
+        """
+        q = np.asarray(q, dtype=float)
+        omega = np.asarray(omega, dtype=float)
+        EI, kGA = self.beam_moduli(omega)
+        L = self.spacing
+        w2 = omega**2
+        c4 = (kGA - self.rhoI * w2) / (EI * kGA) + w2 * (self.rhoI * kGA + self.rhoA * EI) / (EI * kGA**2)
+        m = np.concatenate([np.arange(-terms, 0), np.arange(1, terms + 1)])
+        g = q[..., None] + (2 * np.pi / L) * m
+        direct = (1.0 / self.beam_dynamic_stiffness(g, omega[..., None])
+                  - 1.0 / (kGA[..., None] * g**2) - c4[..., None] / g**4).sum(axis=-1)
+        s2, s4 = _csc_sums(q * L / 2)
+        return (direct + (L / 2) ** 2 * s2 / kGA + (L / 2) ** 4 * s4 * c4) / L
 
     # ------------------------------------------------------- convenience
     @property

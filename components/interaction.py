@@ -1,0 +1,229 @@
+"""Vertical interaction of one or several wheels with the periodically supported rail.
+
+Harmonic balance over the sleeper-passing period ``T = L/c`` (Sheng,
+Thompson, Jones et al., J. Sound Vib. 293 (2006) Sec. 2; Sheng, Jones,
+Thompson, J. Sound Vib. 282 (2005)).  Wheel ``w`` runs at ``x = c t + a_w``
+(``a_w = -d_w``, ``d_w`` its offset behind the first wheel); its contact force
+is ``F_w(t) = W + sum_{m != 0} F_{w,m} exp(i m omega_s t)``.
+
+Model (displacements positive downwards, roughness ``r`` a height, positive
+up): the wheel is a rigid mass, ``M u_w'' = W - F_w``; the contact is the
+linearised Hertz spring ``F_w = k_H (u_w - u_r + r)``; the rail displacement
+under wheel ``v`` is the moving-load response to all wheels,
+``u_{r,v,p} = sum_{w,m} A[v,w,p,m] F_{w,m}`` (:mod:`.moving_load`).  For every
+harmonic ``p != 0``:
+
+    F_{v,p} (1/k_H - 1/(M p^2 omega_s^2)) + sum_{w, m != 0} A[v,w,p,m] F_{w,m}
+        = r_{v,p} - W sum_w A[v,w,p,0],
+
+the static load on the right giving the parametric excitation and the
+roughness harmonics ``r_{v,p}`` under wheel ``v`` the roughness excitation.
+The matrix depends only on track, wheels and speed: it is LU-factorised once
+and every new roughness costs one pair of triangular solves.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import warnings
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.linalg import lu_factor, lu_solve
+
+from .moving_load import moving_receptance_matrices
+from .parameters import Parameters
+from .track import TrackModel
+
+__all__ = [
+    "InteractionResult",
+    "LossOfContactWarning",
+    "WheelTrackInteraction",
+]
+
+_CACHE_VERSION = 1
+
+
+class LossOfContactWarning(RuntimeWarning):
+    """The linearised contact force became <= 0 somewhere in the bay."""
+
+
+@dataclass(frozen=True)
+class InteractionResult:
+    """Contact forces over one sleeper bay.
+
+    Attributes
+    ----------
+    x : ndarray (N,)
+        Rail positions ``i L / N`` [m], 0 above a sleeper.
+    force : ndarray (W, N)
+        Normal contact force of wheel ``w`` when it is at rail position ``x_i`` [N].
+    harmonics : ndarray (W, 2M+1) complex
+        Position harmonics ``F_w(x) = sum_m harmonics[w, m+M] exp(2 pi i m x / L)``
+        [N]; the ``m = 0`` entry is the static load.
+    frequency_Hz : ndarray (2M+1,)
+        ``m c / L`` for ``m = -M..M``.
+    loss_of_contact : bool
+        True if any force is <= 0 (the linear model is then outside its range).
+    min_force_N : float
+    """
+
+    x: np.ndarray
+    force: np.ndarray
+    harmonics: np.ndarray
+    frequency_Hz: np.ndarray
+    loss_of_contact: bool
+    min_force_N: float
+
+    def amplitudes(self) -> np.ndarray:
+        """One-sided amplitudes ``A_n`` (n >= 1) of ``F = W + sum A_n cos(n w_s t + phi_n)``, shape (W, M)."""
+        M = (self.harmonics.shape[1] - 1) // 2
+        return 2.0 * np.abs(self.harmonics[:, M + 1:])
+
+
+class WheelTrackInteraction:
+    """Wheel/track interaction operator for one speed, factorised once.
+
+    Parameters
+    ----------
+    params : Parameters
+        Track (rail, pad, sleeper, ballast, damping), wheel, contact
+        stiffness, speed and wheel offsets, grid and harmonics.
+    speed : float, optional
+        Overrides ``params.operation.speed_m_s``.
+    harmonics : int, optional
+        Overrides ``params.harmonics`` (``floor(L / min_wavelength_m)``).
+    cache_dir : path, optional
+        Directory for the moving-load matrices (they depend only on track,
+        speed, wheel offsets and harmonics); default ``$RAILROUGH_CACHE_DIR``
+        if set, else no cache.
+
+    Notes
+    -----
+    Building costs one adaptive wavenumber quadrature and one dense LU of
+    size ``W * 2M``; :meth:`solve` then costs two triangular solves and an FFT.
+    """
+
+    def __init__(self, params: Parameters, speed: float | None = None,
+                 harmonics: int | None = None, cache_dir: str | os.PathLike | None = None):
+        self.params = params
+        self.model = TrackModel.from_parameters(params)
+        self.speed = float(speed if speed is not None else params.operation.speed_m_s)
+        if not self.speed > 0:
+            raise ValueError(f"speed = {self.speed!r}: must be > 0 m/s")
+        self.M = int(harmonics if harmonics is not None else params.harmonics)
+        self.N = params.numerics.grid_points
+        if not 1 <= self.M < self.N / 2:
+            raise ValueError(f"harmonics = {self.M}: must lie in [1, {(self.N - 1) // 2}] "
+                             f"for numerics.grid_points = {self.N}")
+        self.L = self.model.spacing
+        self.offsets = -np.asarray(params.operation.wheel_offsets_m, dtype=float)
+        self.W = params.wheel.static_load_N
+        self.x = np.arange(self.N) * self.L / self.N
+        self.omega_s = 2 * np.pi * self.speed / self.L
+        if cache_dir is None:
+            cache_dir = os.environ.get("RAILROUGH_CACHE_DIR") or None
+        self.receptances = self._receptances(cache_dir)
+        self._assemble()
+
+    # ------------------------------------------------------------ build
+    def _cache_key(self) -> str:
+        desc = {"v": _CACHE_VERSION, "track": asdict(self.model), "speed": self.speed,
+                "M": self.M, "offsets": self.offsets.tolist(),
+                "tol": self.params.numerics.quadrature_tol}
+        return hashlib.sha256(json.dumps(desc, sort_keys=True).encode()).hexdigest()[:24]
+
+    def _receptances(self, cache_dir) -> np.ndarray:
+        path = None
+        if cache_dir is not None:
+            path = Path(cache_dir) / f"moving_receptance_{self._cache_key()}.npy"
+            if path.exists():
+                return np.load(path, allow_pickle=False)
+        A = moving_receptance_matrices(self.model, self.speed, self.M, tuple(self.offsets),
+                                       tol=self.params.numerics.quadrature_tol)
+        if path is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".{os.getpid()}.tmp.npy")
+            np.save(tmp, A, allow_pickle=False)
+            os.replace(tmp, path)
+        return A
+
+    def _assemble(self) -> None:
+        A = self.receptances
+        nw, M = len(self.offsets), self.M
+        m = np.arange(-M, M + 1)
+        keep = m != 0
+        self._m = m
+        self._keep = keep
+        sub = A[:, :, keep][:, :, :, keep]  # (W, W, 2M, 2M)
+        n = keep.sum()
+        S = sub.transpose(0, 2, 1, 3).reshape(nw * n, nw * n).copy()
+        mp = m[keep]
+        own = 1.0 / self.params.contact.stiffness_N_m \
+            - 1.0 / (self.params.wheel.mass_kg * (mp * self.omega_s) ** 2)
+        S[np.arange(nw * n), np.arange(nw * n)] += np.tile(own, nw)
+        self.matrix = S
+        self._lu = lu_factor(S)
+        # Parametric excitation: the static load through the m = 0 column.
+        self._rhs_static = (-self.W * A[:, :, keep, M].sum(axis=1)).reshape(nw * n)
+
+    # ------------------------------------------------------------ solve
+    def roughness_harmonics(self, roughness: np.ndarray) -> np.ndarray:
+        """Harmonics ``r_{v,p}`` of the roughness under each wheel, shape (W, 2M+1)."""
+        r = np.asarray(roughness, dtype=float)
+        if r.shape != (self.N,):
+            raise ValueError(f"roughness has shape {r.shape}: expected ({self.N},) "
+                             "(numerics.grid_points values over one bay)")
+        if not np.all(np.isfinite(r)):
+            raise ValueError("roughness contains non-finite values")
+        spec = np.fft.fft(r) / self.N
+        rp = spec[self._m % self.N]
+        return rp[None, :] * np.exp(2j * np.pi * self._m[None, :] * self.offsets[:, None] / self.L)
+
+    def solve(self, roughness: np.ndarray | None = None) -> InteractionResult:
+        """Contact forces for a roughness profile (``None``: smooth rail).
+
+        Parameters
+        ----------
+        roughness : ndarray (N,), optional
+            Rail height over one bay at ``x_i = i L / N`` [m], periodic in ``L``.
+
+        Returns
+        -------
+        InteractionResult
+            Warns :class:`LossOfContactWarning` if any force is <= 0.
+        """
+        rhs = self._rhs_static.copy()
+        if roughness is not None:
+            rhs += self.roughness_harmonics(roughness)[:, self._keep].reshape(-1)
+        return self._result(lu_solve(self._lu, rhs))
+
+    def solve_unfactorised(self, roughness: np.ndarray | None = None) -> InteractionResult:
+        """The same solution by a fresh dense solve (reference for benchmarks and tests)."""
+        rhs = self._rhs_static.copy()
+        if roughness is not None:
+            rhs += self.roughness_harmonics(roughness)[:, self._keep].reshape(-1)
+        return self._result(np.linalg.solve(self.matrix, rhs))
+
+    def _result(self, sol: np.ndarray) -> InteractionResult:
+        nw, M = len(self.offsets), self.M
+        F = np.zeros((nw, 2 * M + 1), dtype=complex)
+        F[:, self._keep] = sol.reshape(nw, -1)
+        F[:, M] = self.W
+        # Time harmonics -> position harmonics of the wheel's own rail position.
+        Fx = F * np.exp(-2j * np.pi * self._m[None, :] * self.offsets[:, None] / self.L)
+        spec = np.zeros((nw, self.N), dtype=complex)
+        spec[:, self._m % self.N] = Fx
+        force = np.fft.ifft(spec, axis=1).real * self.N
+        fmin = float(force.min())
+        lost = fmin <= 0.0
+        if lost:
+            w, i = np.unravel_index(np.argmin(force), force.shape)
+            warnings.warn(
+                f"loss of contact: wheel {w + 1} force {fmin:.4g} N at x = {self.x[i]:.4f} m; "
+                "the linearised contact model is not valid there", LossOfContactWarning,
+                stacklevel=3)
+        return InteractionResult(self.x.copy(), force, Fx, self._m * self.speed / self.L, lost, fmin)
