@@ -73,7 +73,7 @@ def test_transient_steady_work_identity():
     res, dx = _steady(30, travel=14.0, record_last=False)
     X = -2 * A_H + dx * np.arange(res.work.size)
     sel = (X > 9 * A_H) & (X < 11 * A_H)
-    assert res.work[sel].mean() == pytest.approx(XI * abs(res.force_per_width[-1]), rel=0.01)
+    assert res.work[sel].mean() == pytest.approx(XI * abs(res.force_per_width[-1]), rel=1e-3)
     # and close to Carter's value
     assert res.work[sel].mean() == pytest.approx(XI * abs(CARTER.force_per_width), rel=0.02)
 

@@ -73,6 +73,23 @@ def _panel_hertz(x, dx, centre, a, p0):
     return p0 * a / dx * (_hertz_primitive(u2) - _hertz_primitive(u1))
 
 
+def _with_leaving(idx, p, prev_idx):
+    """Add the panels that left the loaded region in this step (with p = 0).
+
+    Their traction drops to zero during the step; the slip this takes is
+    part of the frictional work (it releases the elastic energy the panel
+    carried out of the patch).
+    """
+    if prev_idx.size == 0:
+        return idx, p
+    gone = np.setdiff1d(prev_idx, idx, assume_unique=True)
+    if gone.size == 0:
+        return idx, p
+    all_idx = np.concatenate([idx, gone])
+    order = np.argsort(all_idx, kind="stable")
+    return all_idx[order], np.concatenate([p, np.zeros(gone.size)])[order]
+
+
 def _contiguous(mask: np.ndarray) -> bool:
     idx = np.flatnonzero(mask)
     return idx.size > 0 and idx[-1] - idx[0] + 1 == idx.size
@@ -163,12 +180,16 @@ class RollingResult:
     adhesion_fraction : ndarray (S,)
         Length in stick over loaded length at each step.
     records : list of RollingRecord
+    step_work : ndarray (S,)
+        Frictional work per unit width done in each counted step [J/m]
+        (steady rolling: ``|xi| dx |Fx'|``).
     """
 
     work: np.ndarray
     force_per_width: np.ndarray
     adhesion_fraction: np.ndarray
     records: list = field(default_factory=list)
+    step_work: np.ndarray | None = None
 
 
 def rolling_2d(x0, dx, n_rail, centres, creepage, *, mu, e_star, speed, ref_length,
@@ -222,12 +243,14 @@ def rolling_2d(x0, dx, n_rail, centres, creepage, *, mu, e_star, speed, ref_leng
     X = x0 + dx * np.arange(n_rail)
     work = np.zeros(n_rail)
     q_full = np.zeros(n_rail)
+    step_work = np.zeros(S)
     fxw = np.zeros(S)
     adh = np.zeros(S)
     records = []
     col = None
     prev_idx = np.zeros(0, dtype=int)
     prev_q = np.zeros(0)
+    prev_loaded = prev_idx
     prev_state = {}
     for n in range(S):
         c = centres[n]
@@ -235,6 +258,7 @@ def rolling_2d(x0, dx, n_rail, centres, creepage, *, mu, e_star, speed, ref_leng
             a = half_length[n]
             if a <= 0.0 or p0[n] <= 0.0:
                 prev_idx, prev_q, prev_state = np.zeros(0, dtype=int), np.zeros(0), {}
+                prev_loaded = prev_idx
                 continue
             lo = max(int(np.floor((c - a - x0) / dx + 0.5)), 0)
             hi = min(int(np.ceil((c + a - x0) / dx - 0.5)), n_rail - 1)
@@ -242,12 +266,15 @@ def rolling_2d(x0, dx, n_rail, centres, creepage, *, mu, e_star, speed, ref_leng
             p = _panel_hertz(X[idx], dx, c, a, p0[n])
             keep = p > 0.0
             idx, p = idx[keep], p[keep]
+            idx, p = _with_leaving(idx, p, prev_loaded)
         else:
             p_all = np.asarray(pressure(n, X), dtype=float)
             idx = np.flatnonzero(p_all > 0.0)
             p = p_all[idx]
+            idx, p = _with_leaving(idx, p, prev_loaded)
         if idx.size == 0:
             prev_idx, prev_q, prev_state = idx, np.zeros(0), {}
+            prev_loaded = idx
             continue
         if idx[0] == 0 or idx[-1] == n_rail - 1:
             raise ValueError("the contact reaches the end of the rail grid: enlarge it")
@@ -282,7 +309,9 @@ def rolling_2d(x0, dx, n_rail, centres, creepage, *, mu, e_star, speed, ref_leng
             q_full[prev_idx] = prev_q
             q_old = q_full[idx]
             q_full[prev_idx] = 0.0
-            work[idx] += np.clip(-0.5 * (q + q_old) * grad, 0.0, None)
+            dw = np.clip(-0.5 * (q + q_old) * grad, 0.0, None)
+            work[idx] += dw
+            step_work[n] = dw.sum() * dx
         fxw[n] = q.sum() * dx
         loaded = p > 0
         adh[n] = np.count_nonzero((st == 0) & loaded) / max(np.count_nonzero(loaded), 1)
@@ -290,5 +319,7 @@ def rolling_2d(x0, dx, n_rail, centres, creepage, *, mu, e_star, speed, ref_leng
             records.append(RollingRecord(step=n, centre=c, x=X[idx].copy(), pressure=p.copy(),
                                          traction=q.copy(), slip_velocity=slip.copy()))
         prev_idx, prev_q = idx, q
+        prev_loaded = idx[p > 0.0]
         prev_state = dict(zip(idx.tolist(), st.tolist()))
-    return RollingResult(work=work, force_per_width=fxw, adhesion_fraction=adh, records=records)
+    return RollingResult(work=work, force_per_width=fxw, adhesion_fraction=adh, records=records,
+                         step_work=step_work)

@@ -59,6 +59,9 @@ TRANSIENT_POINTS_PER_HALF_LENGTH = 20
 #: transient model: below this fraction of 1/R_wheel the relative curvature
 #: 1/R_eff is taken as non-Hertzian (the normal pressure is then solved on the profile)
 NONHERTZ_CURVATURE_FRACTION = 0.25
+#: transient model: wheel advance per time step in rail cells (1: the patch edges keep
+#: their position relative to the grid, which gives the smoothest steady solution)
+TRANSIENT_STEP_CELLS = 1.0
 
 
 # ------------------------------------------------------------- inputs -----
@@ -212,17 +215,21 @@ def _transient_wheel(params, F_w, kappa, roughness, xi, N, h,
     a_max = float(a_k[on].max())
     m = max(1, int(math.ceil(h / (a_min / points_per_half_length))))
     dx = h / m
-    n_warm = int(math.ceil(10.0 * a_max / dx))
+    # the wheel advances by a non-integer number of cells per step, so the
+    # position of the patch edges relative to the rail grid keeps changing
+    # and its discretisation error averages out instead of locking in
+    step = TRANSIENT_STEP_CELLS * dx
+    n_warm = int(math.ceil(10.0 * a_max / step))
     S = N * m
-    steps = np.arange(-n_warm, S)
-    centres = steps * dx
+    steps = np.arange(-n_warm, int(math.ceil(L / step)))
+    centres = steps * step
     Fc = _periodic_interp(F_w, centres, L)
     kc = _periodic_interp(kappa, centres, L)
     pad = int(math.ceil(1.5 * a_max / dx)) + 3
-    i0 = n_warm + pad
+    i0 = int(math.ceil(n_warm * step / dx)) + pad
     n_rail = i0 + S + pad
     x0 = -i0 * dx
-    count = steps >= 0
+    count = (centres >= 0.0) & (centres < L)
     use_nonhertz = normal == "nonhertz" or bool(bad.any())
     if use_nonhertz:
         X = x0 + dx * np.arange(n_rail)
