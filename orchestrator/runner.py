@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from .backends import SlaveError
 from .master import Checkpointer, Master, prepare_slaves
 from .results import write_results
 from .system import System, read_ssp, system_from_scenario, write_ssp
@@ -113,8 +114,11 @@ def _execute(master: Master, out: Path, backend: str, quiet: bool, max_blocks: i
                disable=quiet, desc="railrough", leave=not quiet)
     start = time.perf_counter()
     blocks_before = master.state.block
+    failure = None
     try:
         master.run(progress=bar.update, max_blocks=max_blocks)
+    except SlaveError as exc:
+        failure = exc
     finally:
         bar.close()
     wall = time.perf_counter() - start
@@ -122,11 +126,17 @@ def _execute(master: Master, out: Path, backend: str, quiet: bool, max_blocks: i
                        wall_time_s=wall, finished=master.finished(), backend=backend,
                        time_per_block_s=wall / max(1, master.state.block - blocks_before),
                        rejected_blocks=master.state.rejected)
-    if master.finished():
-        params = master.parameter_values()
-        settings = {**master.system.settings(), "backend": backend}
-        write_results(out, master.recorder.arrays(), _coords(master), params, settings, plots=plots)
+    if master.finished() or failure is not None:
+        # A failed run keeps the blocks completed before the failure (status attribute).
+        params = master.parameter_values() if failure is None else {}
+        settings = {**master.system.settings(), "backend": backend,
+                    "status": "finished" if failure is None else f"failed after block {master.state.block}: {failure}"}
+        write_results(out, master.recorder.arrays(), _coords(master), params, settings,
+                      plots=plots and master.state.block > 0)
         result["results"] = str(out / "results.nc")
+    if failure is not None:
+        failure.partial = result
+        raise failure
     return result
 
 

@@ -59,6 +59,10 @@ def run(args) -> int:
         return 1
     except SlaveError as exc:
         print(f"run failed: {exc}")
+        partial = getattr(exc, "partial", None)
+        if partial:
+            print(f"the {partial['blocks']} blocks completed ({partial['passages']:.0f} passages) are in "
+                  f"{partial['results']}")
         return 1
     if not args.quiet:
         print(json.dumps(result, indent=2))
