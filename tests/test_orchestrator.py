@@ -239,3 +239,19 @@ def test_cli_default_run_local(tmp_path, capsys):
         assert np.all(ds["roughness"].values[0] == 0.0) and ds["rms"].values[-1] > 0
         assert ds["block_size"].values[1] == 10000.0
 
+
+
+def test_failure_in_a_block_keeps_the_completed_blocks(tmp_path, capsys):
+    from orchestrator.cli import main
+
+    table = tmp_path / "creep.csv"
+    table.write_text("passages,creepage_long[1],creepage_lat[1],spin[1]\n0,0.001,0,0\n15000,5.0,0,0\n")
+    scen = tmp_path / "s.toml"
+    scen.write_text(SCENARIO + f"\n[run.creepage]\nfile = {str(table)!r}\n")
+    out = tmp_path / "o"
+    code = main(["run", str(scen), "--backend", "local", "--out", str(out), "--quiet", "--no-plots"])
+    text = capsys.readouterr().out
+    assert code == 1 and "run failed: contact" in text and "creepage" in text
+    with xr.open_dataset(out / "results.nc") as ds:
+        assert ds.sizes["block"] == 3  # initial state and the two blocks before passage 20000
+        assert "failed after block 2" in json.loads(ds.attrs["run_settings"])["status"]
