@@ -55,7 +55,8 @@ def compute(params, points_per_cm: int = 64):
                      record=rec.keys())
     out = {}
     for r in res.records:
-        out[rec[r.step]] = (r.x - r.centre, -r.traction, r.slip_velocity)
+        inside = r.pressure > 0.0  # drop the panel that has just left the patch
+        out[rec[r.step]] = ((r.x - r.centre)[inside], -r.traction[inside], r.slip_velocity[inside])
     return out
 
 
