@@ -5,7 +5,7 @@ process (FMUs prebuilt, so building is not timed; the one-off initialisation,
 including the factorisation of the track operator, is reported separately)
 and prints the wall time of the stepping, the time per block and the ratio.
 
-    python benchmarks/cosim.py                       Table 1, 600 points, 10 blocks of 10,000
+    python benchmarks/cosim.py                       Table 1, 600 points, 20 blocks of 1,000
     python benchmarks/cosim.py --grid-points 300 --blocks 20
 """
 
@@ -21,8 +21,9 @@ from pathlib import Path
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--grid-points", type=int, default=600)
-    p.add_argument("--blocks", type=int, default=10)
-    p.add_argument("--block", type=float, default=10_000.0)
+    p.add_argument("--blocks", type=int, default=20)
+    p.add_argument("--block", type=float, default=1_000.0)
+    p.add_argument("--repeat", type=int, default=2, help="runs per backend, alternating (the fastest is kept)")
     p.add_argument("--algorithm", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
     args = p.parse_args(argv)
 
@@ -39,7 +40,7 @@ def main(argv=None) -> int:
         build_fmus(tmp / "fmus", {"grid_points": args.grid_points})
         print(f"build FMUs (N = {args.grid_points}): {time.perf_counter() - t0:.2f} s")
         rows = {}
-        for backend in ("fmu", "local"):
+        for backend in ("local", "fmu") * args.repeat:
             system = system_from_scenario(doc)
             for comp in system.components:
                 comp.fmu = str(tmp / "fmus" / f"{comp.slave}.fmu")
@@ -52,7 +53,8 @@ def main(argv=None) -> int:
             master.run()
             t_run = time.perf_counter() - t0
             master.terminate()
-            rows[backend] = (t_init, t_run, master.state.block)
+            if backend not in rows or t_run < rows[backend][1]:
+                rows[backend] = (t_init, t_run, master.state.block)
             print(f"{backend:5s}: initialisation {t_init:7.3f} s   {master.state.block} blocks {t_run:7.3f} s   "
                   f"{1e3 * t_run / master.state.block:8.2f} ms per block")
         ratio = rows["fmu"][1] / rows["local"][1]
