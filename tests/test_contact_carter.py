@@ -43,6 +43,9 @@ def test_carter_adhesion_length_force_and_slip():
     V = 40.0
     assert sol.slip_velocity(-a, V) == pytest.approx(2 * V * mu / R * np.sqrt(a * (a - sol.c)), rel=1e-9)
     assert sol.slip_velocity(a - sol.c, V) == 0.0
+    # steady-rolling power identity: integral |q s| dx = V |xi Fx'|
+    power = np.trapezoid(np.abs(q * sol.slip_velocity(x, V)), x)
+    assert power == pytest.approx(V * abs(xi * sol.force_per_width), rel=1e-5)
 
 
 def test_carter_traction_satisfies_the_half_plane_slip_equation():

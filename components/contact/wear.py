@@ -21,7 +21,8 @@ Three tangential models (``params.contact.model``):
     Kalker's transient 2D theory on a rail-fixed grid
     (:mod:`components.contact.transient2d`), each rail point followed
     through the varying patch; the non-Hertzian normal solution is used
-    where the roughness is more concave than the wheel.
+    where the rail is nearly as concave as the wheel is convex
+    (1/R_eff < 0.25/R_wheel, including 1/R_eff <= 0).
 ``fastsim``
     The Hertz ellipse (wheel radius, rail transverse radius) and FASTSIM on
     the centre line y = 0 (:mod:`components.contact.fastsim`), with
@@ -215,9 +216,8 @@ def _transient_wheel(params, F_w, kappa, roughness, xi, N, h,
     a_max = float(a_k[on].max())
     m = max(1, int(math.ceil(h / (a_min / points_per_half_length))))
     dx = h / m
-    # the wheel advances by a non-integer number of cells per step, so the
-    # position of the patch edges relative to the rail grid keeps changing
-    # and its discretisation error averages out instead of locking in
+    # wheel advance per time step (one rail cell by default: the scheme of
+    # transient2d, dt = dx / V)
     step = TRANSIENT_STEP_CELLS * dx
     n_warm = int(math.ceil(10.0 * a_max / step))
     S = N * m
