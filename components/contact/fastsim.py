@@ -97,7 +97,7 @@ class FastsimResult:
     power_density: np.ndarray | None = None
 
 
-def _as_batch(name, v, shape=None, positive=False):
+def _as_batch(name, v, positive=False):
     arr = np.asarray(v, dtype=float)
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name}: must be finite")
