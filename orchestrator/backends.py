@@ -71,7 +71,8 @@ class FmuSlave(_Slave):
 
         self.name = name
         self.md = read_model_description(str(fmu))
-        self.unzip_dir = extract(str(fmu), unzipdir=unzip_dir) if unzip_dir else extract(str(fmu))
+        self.unzip_dir = str(Path(extract(str(fmu), unzipdir=str(Path(unzip_dir).resolve())) if unzip_dir
+                                  else extract(str(fmu))).resolve())
         self.variables = {v.name: (v.valueReference, v.type, v.start) for v in self.md.modelVariables}
         self.units = {v.name: (v.unit or (v.declaredType.unit if v.declaredType else None))
                       for v in self.md.modelVariables}

@@ -57,7 +57,7 @@ def load_system(source: str | Path | None, work: Path, backend: str, fmu_dir: st
         return system
     system = system_from_scenario(source, overrides=overrides)
     if backend == "fmu":
-        directory = Path(fmu_dir) if fmu_dir else build_fmus(work / "fmus", system.structure)
+        directory = Path(fmu_dir).resolve() if fmu_dir else build_fmus(work / "fmus", system.structure)
         for comp in system.components:
             comp.fmu = str(directory / f"{comp.slave}.fmu")
     return system
@@ -77,8 +77,8 @@ def _variables(slaves: dict[str, Any]) -> dict[str, dict[str, tuple[str, str]]]:
 
 def export_ssp(source: str | Path | None, out: str | Path, work: Path | None = None) -> Path:
     """Write the system of a scenario as an SSP archive with its FMUs."""
-    out = Path(out)
-    work = Path(work) if work else out.parent / f".{out.stem}_build"
+    out = Path(out).resolve()
+    work = Path(work).resolve() if work else out.parent / f".{out.stem}_build"
     work.mkdir(parents=True, exist_ok=True)
     try:
         system = load_system(source, work, "fmu")
@@ -144,7 +144,7 @@ def run(source: str | Path | None, out: str | Path, backend: str = "fmu", fmu_di
         overrides: dict[str, Any] | None = None, quiet: bool = False, max_blocks: int | None = None,
         plots: bool = True) -> RunResult:
     """Run a scenario TOML, an SSP archive or the default; write the results to ``out``."""
-    out = Path(out)
+    out = Path(out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     system = load_system(source, out, backend, fmu_dir, overrides)
     slaves = prepare_slaves(system, backend, out)
@@ -167,7 +167,7 @@ def run(source: str | Path | None, out: str | Path, backend: str = "fmu", fmu_di
 
 def resume(out: str | Path, quiet: bool = False, max_blocks: int | None = None, plots: bool = True) -> RunResult:
     """Continue an interrupted run in ``out`` from its latest checkpoint."""
-    out = Path(out)
+    out = Path(out).resolve()
     info = json.loads((out / "run.json").read_text())
     backend = info["backend"]
     system = read_ssp(out / info["system"], out / "ssp")

@@ -255,3 +255,18 @@ def test_failure_in_a_block_keeps_the_completed_blocks(tmp_path, capsys):
     with xr.open_dataset(out / "results.nc") as ds:
         assert ds.sizes["block"] == 3  # initial state and the two blocks before passage 20000
         assert "failed after block 2" in json.loads(ds.attrs["run_settings"])["status"]
+
+
+def test_cli_relative_paths_export_stop_and_resume(tmp_path, monkeypatch, capsys):
+    from orchestrator.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.toml").write_text(SCENARIO)
+    assert main(["export-ssp", "s.toml", "--out", "s.ssp"]) == 0
+    assert main(["run", "s.ssp", "--out", "r", "--quiet", "--no-plots", "--stop-after", "1"]) == 0
+    assert not (tmp_path / "r" / "results.nc").exists()
+    assert main(["run", "--resume", "r", "--quiet", "--no-plots"]) == 0
+    assert main(["run", "s.toml", "--out", "l", "--backend", "local", "--quiet", "--no-plots"]) == 0
+    a, _ = load(tmp_path / "r")
+    b, _ = load(tmp_path / "l")
+    assert_same(a, b)
