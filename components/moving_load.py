@@ -31,6 +31,7 @@ the two tails mapped onto finite intervals.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +42,7 @@ from .track import TrackModel
 __all__ = ["WavenumberRule", "build_rule", "separation_blocks", "moving_receptance_matrices", "alpha"]
 
 _GL_ORDER = 8
+_MAX_PANELS = 400_000  # refinement stops (converged=False) rather than exhaust memory
 # Cross-wheel integrands (separation d != 0) oscillate as exp(i g' d) and decay
 # only as 1/(kGA g'^2) (shear); they are integrated up to the wavenumber of
 # harmonic _CROSS_HARMONICS (at least) and tapered to zero over a further quarter.  The truncation error is
@@ -170,7 +172,8 @@ def _initial_panels(L, harmonics, g0, separations):
         core = max(core, (1 + _TAPER) * _cross_reach(L, harmonics))
     edges = list(np.linspace(-core, core, int(np.ceil(2 * core / h0)) + 1))
     if abs(g0) < core:
-        edges.append(g0)
+        # The breakpoint replaces any grid edge it (nearly) coincides with.
+        edges = [e for e in edges if abs(e - g0) > 1e-6 * h0] + [g0]
     else:
         x, reach = core, 2 * abs(g0)
         while x < reach:
@@ -260,7 +263,7 @@ def build_rule(
         scale[cross] = np.maximum(scale[cross], 1e-3 * l1[ncheck:].max())
         within = err <= tol * np.maximum(scale, 1e-300)[None, :]
         ok = within.all(axis=1)
-        if depth == max_depth:
+        if depth == max_depth or len(lo) + np.count_nonzero(~ok) > _MAX_PANELS:
             converged = bool(ok.all())
             ok[:] = True
         accepted += [(lo[ok], mid[ok], kind[ok]), (mid[ok], hi[ok], kind[ok])]
@@ -299,6 +302,10 @@ def separation_blocks(
     seps = sorted(set(float(d) for d in separations), key=abs)
     if rule is None:
         rule = build_rule(model, speed, harmonics, omega0, seps, tol)
+        if not rule.converged:
+            warnings.warn(f"wavenumber quadrature did not reach tol = {tol:g} "
+                          f"(speed {speed:g} m/s, {harmonics} harmonics)", RuntimeWarning,
+                          stacklevel=2)
     m = _harmonic_range(harmonics)
     nh = len(m)
     L = model.spacing
