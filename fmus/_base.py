@@ -252,6 +252,40 @@ class RailroughSlave(Fmi2Slave):
             self._fail(_text(exc))
             return False
 
+    # ------------------------------------------ guarded get/set calls ----
+    # pythonfmu raises TypeError/KeyError for a wrong type or value reference;
+    # an exception must not reach the FMI layer (see the module notes).
+    def _guard(self, call: str, fn, vrs, *args, default=None):
+        try:
+            return fn(self, vrs, *args)
+        except Exception as exc:  # noqa: BLE001
+            self._fail(f"{call}({list(vrs)[:5]}...): {_text(exc)}")
+            return default
+
+    def get_real(self, vrs):
+        return self._guard("fmi2GetReal", Fmi2Slave.get_real, vrs, default=[math.nan] * len(vrs))
+
+    def get_integer(self, vrs):
+        return self._guard("fmi2GetInteger", Fmi2Slave.get_integer, vrs, default=[0] * len(vrs))
+
+    def get_boolean(self, vrs):
+        return self._guard("fmi2GetBoolean", Fmi2Slave.get_boolean, vrs, default=[False] * len(vrs))
+
+    def get_string(self, vrs):
+        return self._guard("fmi2GetString", Fmi2Slave.get_string, vrs, default=[""] * len(vrs))
+
+    def set_real(self, vrs, values):
+        self._guard("fmi2SetReal", Fmi2Slave.set_real, vrs, values)
+
+    def set_integer(self, vrs, values):
+        self._guard("fmi2SetInteger", Fmi2Slave.set_integer, vrs, values)
+
+    def set_boolean(self, vrs, values):
+        self._guard("fmi2SetBoolean", Fmi2Slave.set_boolean, vrs, values)
+
+    def set_string(self, vrs, values):
+        self._guard("fmi2SetString", Fmi2Slave.set_string, vrs, values)
+
     # ---------------------------------------------------------- state ----
     def internal_state(self) -> dict[str, Any]:
         """JSON-ready internal state beyond parameters and inputs (override)."""

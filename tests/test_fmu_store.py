@@ -187,3 +187,25 @@ def test_vehicle_creepage_constant_and_table(fmu_dir, tmp_path):
         np.testing.assert_allclose(v.get(out), [0.004, 0.002, 0.5], rtol=1e-12)
     finally:
         v.terminate()
+
+
+def test_wrong_calls_and_bad_states_fail_without_crashing(fmu_dir):
+    s = start_store(fmu_dir)
+    try:
+        vr = s.variables["initial.kind"][0]  # a String variable
+        s.fmu.setReal([vr], [1.0])  # wrong type through fmpy
+        with pytest.raises(SlaveError) as info:
+            s.do_step(0.0, 1.0)
+        assert any("fmi2SetReal" in m and "not of type Real" in m for m in info.value.messages)
+    finally:
+        s.terminate()
+    s = start_store(fmu_dir, name="s2")
+    try:
+        import pickle
+        for blob in (b"not json", pickle.dumps({"format": "railrough-fmu-state/1"})):
+            s.set_state(blob)
+        with pytest.raises(SlaveError) as info:
+            s.do_step(0.0, 1.0)
+        assert any("cannot restore the FMU state" in m for m in info.value.messages)
+    finally:
+        s.terminate()
