@@ -25,6 +25,7 @@ __all__ = [
     "hertz_mn",
     "rail_curvature",
     "effective_curvature",
+    "patch_curvature",
 ]
 
 
@@ -106,6 +107,50 @@ def effective_curvature(wheel_radius, roughness, dx):
     """
     _check_positive("wheel_radius", wheel_radius)
     return 1.0 / wheel_radius - rail_curvature(roughness, dx)
+
+
+def patch_curvature(wheel_radius, roughness, dx, half_length):
+    """Relative curvature 1/R_eff with the rail's curvature averaged over the patch.
+
+    The rail profile under a patch ``[x - a, x + a]`` is replaced by the
+    parabola of the same mean curvature, ``(r'(x + a) - r'(x - a)) / 2a``,
+    so that the Hertz solution sees the profile at the scale of the contact
+    rather than of the grid.  On a fine grid the point curvature ``r''``
+    amplifies grid-scale roughness by ``(2 pi / lambda)^2`` and makes the
+    wear/roughness loop unstable at the grid scale; the patch mean filters
+    wavelengths shorter than the patch (the contact filter of the paper's
+    Sec. 4.1) and tends to the point curvature for wavelengths much longer.
+
+    Parameters
+    ----------
+    wheel_radius : float
+    roughness : array (N,)
+        Periodic rail height, up positive [m].
+    dx : float
+        Grid spacing [m].
+    half_length : float or array (N,)
+        Patch half-length ``a`` at each point [m], > 0.
+
+    Returns
+    -------
+    ndarray (N,)
+        ``1/R - mean r''`` over each patch [1/m].
+    """
+    _check_positive("wheel_radius", wheel_radius)
+    r = np.asarray(roughness, dtype=float)
+    n = r.size
+    a = np.broadcast_to(np.maximum(np.asarray(half_length, dtype=float), 0.5 * dx), (n,))
+    slope = (np.roll(r, -1) - r) / dx  # r' at the half-grid points (i + 1/2) dx
+    period = n * dx
+    xs = (np.arange(n + 1) + 0.5) * dx
+    ext = np.append(slope, slope[0])
+    x = np.arange(n) * dx
+
+    def r_prime(pos):
+        p = np.mod(pos - 0.5 * dx, period) + 0.5 * dx
+        return np.interp(p, xs, ext)
+
+    return 1.0 / wheel_radius - (r_prime(x + a) - r_prime(x - a)) / (2.0 * a)
 
 
 @dataclass(frozen=True)

@@ -40,7 +40,7 @@ import numpy as np
 from . import carter as _carter
 from .elastic import elastic_from_params
 from .fastsim import fastsim
-from .hertz import effective_curvature, hertz_ellipse, hertz_line
+from .hertz import hertz_ellipse, hertz_line, patch_curvature
 from .nonhertz import line_contact
 from .transient2d import rolling_2d
 
@@ -328,9 +328,18 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
                                               creepage_lat, spin, model)
     N = r.size
     h = params.sleeper.spacing_m / N
-    kappa = effective_curvature(params.wheel.radius_m, r, h)
     wear = np.zeros(N)
+    el = elastic_from_params(params)
     for w in range(F.shape[0]):
+        # The rail's curvature averaged over the patch; two fixed-point passes
+        # (the patch length depends on the curvature).
+        fpw = np.maximum(F[w], 1e-9 * params.wheel.static_load_N) / params.contact.width_m
+        kappa = np.full(N, 1.0 / params.wheel.radius_m)
+        for _ in range(2):
+            a, _ = hertz_line(fpw, kappa, el.e_star)
+            kappa = patch_curvature(params.wheel.radius_m, r, h, a)
+            if not np.all(kappa > 0):
+                break  # no Hertzian patch somewhere: reported below (or non-Hertzian model)
         if model == "carter":
             wear += _carter_wheel(params, F[w], kappa, xi[w], N, h)
         elif model == "fastsim":
