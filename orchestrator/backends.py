@@ -13,7 +13,6 @@ name* (``importlib``), so that the orchestrator has no import of the physics.
 
 from __future__ import annotations
 
-import ctypes
 import importlib
 from pathlib import Path
 from typing import Any, Iterable, Sequence
@@ -252,5 +251,3 @@ def open_slave(backend: str, name: str, *, fmu: str | Path | None = None, slave:
         return LocalSlave(name, slave or name, structure or {})
     raise ValueError(f"backend {backend!r}: must be fmu or local")
 
-
-_ = ctypes  # fmpy's callbacks are ctypes objects kept alive on the slave
