@@ -270,3 +270,19 @@ def test_cli_relative_paths_export_stop_and_resume(tmp_path, monkeypatch, capsys
     a, _ = load(tmp_path / "r")
     b, _ = load(tmp_path / "l")
     assert_same(a, b)
+
+
+def test_resume_from_an_older_checkpoint(scenario, tmp_path):
+    """Checkpoints every 2 blocks, interrupted after 3 of 4: block 3 is recomputed identically."""
+    overrides = {"checkpoint_every": 2, "block": 7500.0}
+    whole = run(scenario, tmp_path / "u", backend="local", quiet=True, plots=False, overrides=overrides)
+    assert whole["finished"] and whole["blocks"] == 4
+    first = run(scenario, tmp_path / "i", backend="local", quiet=True, plots=False, max_blocks=3,
+                overrides=overrides)
+    assert first["blocks"] == 3 and not first["finished"]
+    assert (tmp_path / "i" / "checkpoints" / "latest").read_text() == "00000002"
+    done = resume(tmp_path / "i", quiet=True, plots=False)
+    assert done["finished"]
+    a, _ = load(tmp_path / "i")
+    b, _ = load(tmp_path / "u")
+    assert_same(a, b)
