@@ -351,6 +351,16 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
 
 # ------------------------------------------------------ single contacts ----
 
+def _steady_inputs(params, normal_force, creepage_long, creepage_lat, spin):
+    """Check the normal force; creepages default to the parameter set's."""
+    if not (np.isfinite(normal_force) and normal_force > 0):
+        raise ValueError(f"normal_force = {normal_force!r}: must be > 0 N, allowed range (0, inf)")
+    c = params.contact
+    return (c.creepage_long if creepage_long is None else float(creepage_long),
+            c.creepage_lat if creepage_lat is None else float(creepage_lat),
+            c.spin_1_m if spin is None else float(spin))
+
+
 def fastsim_wear_rate_map(params, normal_force, creepage_long=None, creepage_lat=None, spin=None,
                           curvature_x=None, nx=60, ny=60):
     """Local wear-rate map over the Hertz ellipse by FASTSIM (paper Fig. 4(a)).
@@ -375,11 +385,7 @@ def fastsim_wear_rate_map(params, normal_force, creepage_long=None, creepage_lat
     result : FastsimResult
     """
     c = params.contact
-    xi = c.creepage_long if creepage_long is None else creepage_long
-    eta = c.creepage_lat if creepage_lat is None else creepage_lat
-    phi = c.spin_1_m if spin is None else spin
-    if not (np.isfinite(normal_force) and normal_force > 0):
-        raise ValueError(f"normal_force = {normal_force!r}: must be > 0 N, allowed range (0, inf)")
+    xi, eta, phi = _steady_inputs(params, normal_force, creepage_long, creepage_lat, spin)
     el = elastic_from_params(params)
     kx = 1.0 / params.wheel.radius_m if curvature_x is None else curvature_x
     ell = hertz_ellipse(normal_force, kx, 1.0 / c.transverse_radius_m, el.e_star)
@@ -414,11 +420,7 @@ def steady_contact(params, normal_force, creepage_long=None, creepage_lat=None, 
     model = c.model if model is None else model
     if model not in MODELS:
         raise ValueError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
-    if not (np.isfinite(normal_force) and normal_force > 0):
-        raise ValueError(f"normal_force = {normal_force!r}: must be > 0 N, allowed range (0, inf)")
-    xi = c.creepage_long if creepage_long is None else float(creepage_long)
-    eta = c.creepage_lat if creepage_lat is None else float(creepage_lat)
-    phi = c.spin_1_m if spin is None else float(spin)
+    xi, eta, phi = _steady_inputs(params, normal_force, creepage_long, creepage_lat, spin)
     for name, v, lim in (("creepage_long", xi, 1.0), ("creepage_lat", eta, 1.0), ("spin", phi, 1.0e3)):
         if not (np.isfinite(v) and abs(v) <= lim):
             raise ValueError(f"{name} = {v!r}: allowed range [-{lim:g}, {lim:g}]")
