@@ -1,0 +1,59 @@
+"""Fig. 7 of Sheng et al. (2006): effect of the rail pad stiffness at 40 m/s.
+
+One wheel, 100,000 passages from a smooth rail with pads of 3.5e8 and
+0.7e8 N/m.  ``fig7a.csv``: ``pad_stiffness_N_m, x_m, roughness_m``;
+``fig7b.csv``: ``pad_stiffness_N_m, wavenumber_rad_m, level_dB``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .growth import final_spectrum, grow, pinned_pinned_Hz, save_csv
+
+DESCRIPTION = "rail pad stiffness 3.5e8 vs 0.7e8 N/m at 40 m/s: profile and spectrum after 100,000 passages"
+PADS = (3.5e8, 0.7e8)
+SPEED = 40.0
+
+
+def make(out_dir: Path, params) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows_a, rows_b = [], []
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(6.4, 7.6))
+    for kp, ls in zip(PADS, ("-", "--")):
+        ds = grow(Path(out_dir) / "fig7_runs", f"pad_{kp:g}",
+                  {"operation.speed_m_s": SPEED, "pad.stiffness_N_m": kp})
+        x = ds["x"].values
+        r = ds["roughness"].values[-1]
+        k, lev = final_spectrum(ds)
+        rows_a.append(np.column_stack([np.full(x.size, kp), x, r]))
+        rows_b.append(np.column_stack([np.full(k.size, kp), k, lev]))
+        label = f"pad {kp:.1e} N/m"
+        ax1.plot(x, r * 1e6, ls, color="k", lw=0.9, label=label)
+        ax2.semilogx(k, lev, ls, color="k", lw=0.9, label=label)
+    k_pp = 2 * np.pi * pinned_pinned_Hz(params) / SPEED
+    y = np.interp(k_pp, *final_spectrum(ds))
+    ax2.annotate("", xy=(k_pp, y), xytext=(k_pp, y + 12), arrowprops=dict(arrowstyle="->", lw=0.8))
+    pa = save_csv(Path(out_dir) / "fig7a.csv", "pad_stiffness_N_m,x_m,roughness_m", rows_a)
+    pb = save_csv(Path(out_dir) / "fig7b.csv", "pad_stiffness_N_m,wavenumber_rad_m,level_dB", rows_b)
+    ax1.set_xlabel("Position in the sleeper bay x (m)")
+    ax1.set_ylabel("Roughness (µm)")
+    ax1.set_xlim(0, params.sleeper.spacing_m)
+    ax1.set_title("(a) Rail roughness after 100,000 passages at 40 m/s")
+    ax2.set_xlabel("Wavenumber (rad/m)")
+    ax2.set_ylabel("Roughness level (dB re 1 µm)")
+    ax2.set_title("(b) Spectrum (arrow: pinned-pinned)")
+    for ax in (ax1, ax2):
+        ax.grid(True, which="both", lw=0.3)
+        ax.legend()
+    png = Path(out_dir) / "fig7.png"
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    return [pa, pb, png]

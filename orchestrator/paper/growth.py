@@ -1,0 +1,66 @@
+"""Roughness-growth runs for the figures of Sec. 4 of Sheng et al. (2006).
+
+Each run is a real co-simulation (the orchestrator's master with the
+in-process slave backend) of a scenario written as TOML into the figure's
+work directory; the figures read its ``results.nc``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+PASSAGES = 100_000
+BLOCK = 10_000
+
+
+def scenario_text(settings: dict[str, Any]) -> str:
+    """TOML of dotted keys, e.g. ``{"operation.speed_m_s": 20.0, "run.initial.kind": "smooth"}``."""
+    sections: dict[str, list[str]] = {}
+    for dotted, value in settings.items():
+        section, _, key = dotted.rpartition(".")
+        sections.setdefault(section, []).append(f"{key} = {json.dumps(value)}")
+    return "\n".join(f"[{s}]\n" + "\n".join(lines) + "\n" for s, lines in sections.items())
+
+
+def grow(work: Path, name: str, settings: dict[str, Any], passages: int = PASSAGES,
+         block: int = BLOCK):
+    """Run one growth scenario in ``work/name`` and return its results as an xarray Dataset."""
+    import xarray as xr
+
+    from ..runner import run
+
+    out = Path(work) / name
+    out.mkdir(parents=True, exist_ok=True)
+    scenario = out / "scenario.toml"
+    scenario.write_text(scenario_text({**settings, "run.passages": passages, "run.block": block}))
+    run(scenario, out, backend="local", quiet=True, plots=False)
+    with xr.open_dataset(out / "results.nc") as ds:
+        return ds.load()
+
+
+def final_spectrum(ds) -> tuple[np.ndarray, np.ndarray]:
+    """Wavenumbers [rad/m] and levels [dB re 1 um] of the harmonics after the last block."""
+    lev = ds["spectrum_level"].values[-1]
+    k = ds["harmonic"].values
+    ok = lev > -199
+    return k[ok], lev[ok]
+
+
+def pinned_pinned_Hz(params) -> float:
+    """First pinned-pinned frequency: the mid-span receptance peak between 800 Hz and 1.4 kHz."""
+    from components.receptance import rail_receptance
+    from components.track import TrackModel
+
+    model = TrackModel.from_parameters(params)
+    f = np.linspace(800.0, 1400.0, 1201)
+    h = np.abs(rail_receptance(model, 2 * np.pi * f, 0.5 * model.spacing))
+    return float(f[np.argmax(h)])
+
+
+def save_csv(path: Path, header: str, rows: list[np.ndarray]) -> Path:
+    np.savetxt(path, np.vstack(rows), delimiter=",", header=header, comments="", fmt="%.8e")
+    return path

@@ -1,0 +1,65 @@
+"""Figures 5-7 (Sec. 4 of the paper) through the co-simulation: what the paper reports."""
+
+import numpy as np
+import pytest
+
+from components.interaction import WheelTrackInteraction
+from components.parameters import load_parameters
+from orchestrator.cli import main
+
+
+def _load(path):
+    return np.loadtxt(path, delimiter=",", skiprows=1)
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory):
+    return tmp_path_factory.mktemp("growth")
+
+
+def test_fig5_profiles_follow_the_normal_load(out):
+    assert main(["paper", "fig5", "--out", str(out)]) == 0
+    data = _load(out / "fig5.csv")
+    params = load_parameters()
+    for c in (20.0, 40.0):
+        d = data[data[:, 0] == c]
+        passages = np.unique(d[:, 1])
+        assert len(passages) == 10 and passages[-1] == 100_000
+        prof = np.array([d[d[:, 1] == n, 3] for n in passages])
+        assert np.allclose(prof.mean(axis=1), 0.0, atol=1e-12)  # mean wear removed
+        rms = np.sqrt((prof**2).mean(axis=1))
+        # Parametric excitation dominates the force from the new roughness:
+        # growth nearly linear in the passages (paper Sec. 4.1).
+        assert rms[-1] / rms[0] == pytest.approx(10.0, rel=0.05)
+        # A higher force removes more material: the profile mirrors the load.
+        force = WheelTrackInteraction(params, speed=c).solve(None).force[0]
+        corr = np.corrcoef(prof[-1], force - force.mean())[0, 1]
+        assert corr < -0.9
+        # Roughness of order 0.1 um after 100,000 passages.
+        assert 0.05e-6 < rms[-1] < 1e-6
+
+
+def test_fig6_sleeper_wavelength_grows_with_speed(out):
+    assert main(["paper", "fig6", "--out", str(out)]) == 0
+    data = _load(out / "fig6.csv")
+    level_10 = {c: data[(data[:, 0] == c)][0, 2] for c in (20.0, 40.0, 60.0, 80.0)}
+    assert data[data[:, 0] == 20.0][0, 1] == pytest.approx(2 * np.pi / 0.6)
+    # Paper: components at the sleeper-spacing wavelength increase with speed.
+    assert level_10[20.0] < level_10[40.0] and level_10[20.0] < level_10[60.0] < level_10[80.0]
+    # ... and the spectrum slopes down towards high wavenumbers.
+    for c in (20.0, 40.0, 60.0, 80.0):
+        d = data[data[:, 0] == c]
+        lo = d[(d[:, 1] < 60), 2].mean()
+        hi = d[(d[:, 1] > 300) & (d[:, 1] < 1000), 2].mean()
+        assert hi < lo - 15
+
+
+def test_fig7_soft_pad_reduces_roughness(out):
+    assert main(["paper", "fig7", "--out", str(out)]) == 0
+    a = _load(out / "fig7a.csv")
+    rms = {kp: np.sqrt((a[a[:, 0] == kp, 2] ** 2).mean()) for kp in (3.5e8, 0.7e8)}
+    assert rms[0.7e8] < 0.8 * rms[3.5e8]
+    b = _load(out / "fig7b.csv")
+    stiff, soft = b[b[:, 0] == 3.5e8], b[b[:, 0] == 0.7e8]
+    below = stiff[:, 1] < 150  # "for most of the wavelengths" (the long ones here)
+    assert np.mean(soft[below, 2] < stiff[below, 2]) > 0.7
