@@ -128,20 +128,25 @@ def rail_receptance(model: TrackModel, omega, x_load: float, x_response=None) ->
     if not 0.0 <= x_load < L:
         raise ValueError(f"x_load = {x_load!r}: must lie in [0, {L:g}) (one sleeper bay)")
     tr = _Transfer(model, omega)
-    _, decaying, growing = _split_bloch(tr.period(x_load))
+    lam, decaying, growing = _split_bloch(tr.period(x_load))
     # [decaying, -growing] c = jump of the state across the load (Q by -P, P = 1).
     lhs = np.concatenate([decaying, -growing], axis=-1)
     rhs = np.zeros(tr.omega.shape + (4,), dtype=complex)
     rhs[..., 3] = -tr.q_scale
     c = np.linalg.solve(lhs, rhs[..., None])[..., 0]
-    right = np.einsum("...ij,...j->...i", decaying, c[..., :2])
     if x_response is None or x_response == x_load:
-        out = right[..., 0]
-    elif x_response > x_load:
-        out = tr.propagate(right, x_load, x_response)[..., 0]
+        out = np.einsum("...ij,...j->...i", decaying, c[..., :2])[..., 0]
     else:
-        left = np.einsum("...ij,...j->...i", growing, c[..., 2:])
-        out = tr.propagate(left, x_load, x_response)[..., 0]
+        # Whole periods by the Bloch factors lambda^j (exact, and free of the
+        # growing waves that a repeated transfer would excite by rounding),
+        # the rest of the way by the transfer matrices.
+        ahead = x_response > x_load
+        periods = int(np.floor(abs(x_response - x_load) / L))
+        modes = decaying if ahead else growing
+        factor = lam[..., :2] ** periods if ahead else lam[..., 2:] ** (-periods)
+        y = np.einsum("...ij,...j->...i", modes, factor * (c[..., :2] if ahead else c[..., 2:]))
+        start = x_load + (periods * L if ahead else -periods * L)
+        out = tr.propagate(y, start, x_response)[..., 0]
     return out.reshape(np.shape(omega)) if np.ndim(omega) else out[0]
 
 

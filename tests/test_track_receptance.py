@@ -160,3 +160,20 @@ def test_static_deflection_against_finite_element_model(model, x_load):
 def test_bloch_waves_decay(model):
     q = bloch_wavenumbers(model, 2 * np.pi * np.array([100.0, 1000.0]))
     assert np.all(q.imag > 0)
+
+
+@pytest.mark.parametrize("f", [1000.0, 1500.0, 2500.0])
+def test_far_field_decays_at_the_slowest_bloch_rate(model, f):
+    # Far from the load only the least-damped Bloch wave remains:
+    # |H(x0 -> x0 + jL)| ~ C exp(-Im(q) j L) with Im(q) the smallest decay rate.
+    L = model.spacing
+    w = np.array([2 * np.pi * f])
+    j = np.arange(0, 60, 5)
+    h = np.array([abs(rail_receptance(model, w, 0.2, 0.2 + k * L)[0]) for k in j])
+    assert np.all(h[1:] <= h[0])
+    slope = -np.polyfit(j[4:] * L, np.log(h[4:]), 1)[0]
+    q = bloch_wavenumbers(model, w)[0]
+    assert slope == pytest.approx(np.min(q.imag), rel=0.02)
+    # ... in both directions, and reciprocal at long range too.
+    back = abs(rail_receptance(model, w, 0.2, 0.2 - 40 * L)[0])
+    assert back == pytest.approx(abs(rail_receptance(model, w, 0.2, 0.2 + 40 * L)[0]), rel=1e-6)
