@@ -15,19 +15,3 @@ def built_fmus(grid_points: int = 64, wheels: int = 1, names: tuple[str, ...] | 
     out = Path(tempfile.mkdtemp(prefix=f"railrough_fmus_n{grid_points}_w{wheels}_"))
     build_fmus(out, grid_points=grid_points, wheels=wheels, names=names)
     return out
-
-
-def interaction_available() -> bool:
-    try:
-        import components.interaction  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-def wear_available() -> bool:
-    try:
-        import components.contact.wear  # noqa: F401
-    except ImportError:
-        return False
-    return True

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from _railrough_fmu_fixtures import built_fmus, interaction_available, wear_available
+from _railrough_fmu_fixtures import built_fmus
 from components.parameters import load_parameters
 from orchestrator.backends import FmuSlave, SlaveError
 
@@ -42,7 +42,6 @@ def profile():
     return 1e-7 * np.sin(2 * np.pi * 3 * x) + 3e-8 * np.cos(2 * np.pi * 11 * x)
 
 
-@pytest.mark.skipif(not wear_available(), reason="components.contact.wear not available yet")
 def test_contact_wear_fmu_equals_component(fmu_dir):
     from components.contact.wear import passage_wear
 
@@ -75,7 +74,6 @@ def test_contact_wear_fmu_equals_component(fmu_dir):
         s.terminate()
 
 
-@pytest.mark.skipif(not wear_available(), reason="components.contact.wear not available yet")
 def test_contact_wear_rejects_invalid_parameters(fmu_dir):
     s = start(fmu_dir, "ContactWear", small_params(**{"contact.friction_coefficient": -1.0}))
     try:
@@ -86,7 +84,6 @@ def test_contact_wear_rejects_invalid_parameters(fmu_dir):
         s.terminate()
 
 
-@pytest.mark.skipif(not interaction_available(), reason="components.interaction not available yet")
 def test_track_dynamics_fmu_equals_component(fmu_dir):
     from components.interaction import WheelTrackInteraction
 

@@ -8,12 +8,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from _railrough_fmu_fixtures import built_fmus, wear_available
-from _railrough_standin import install_if_missing
+from _railrough_fmu_fixtures import built_fmus
 from orchestrator.runner import export_ssp, resume, run
 from orchestrator.system import ScenarioError, read_ssp, system_from_scenario
-
-pytestmark = pytest.mark.skipif(not wear_available(), reason="components.contact.wear not available yet")
 
 N = 64
 SCENARIO = f"""
@@ -30,11 +27,6 @@ seed = 11
 level_offset_dB = -30.0
 """
 ARRAYS = ("passages", "block_size", "roughness", "wear", "rms", "band_level", "spectrum_level")
-
-
-@pytest.fixture(scope="module", autouse=True)
-def physics():
-    install_if_missing()
 
 
 @pytest.fixture(scope="module")
@@ -119,7 +111,6 @@ def test_resume_after_kill(scenario, fmus, reference, tmp_path):
     """A run killed (SIGKILL) after its second checkpoint resumes to the uninterrupted result."""
     code = (
         "import sys, os, signal; sys.path[:0] = sys.argv[1:3]\n"
-        "from _railrough_standin import install_if_missing; install_if_missing()\n"
         "from orchestrator import master as m\n"
         "write = m.Checkpointer.write\n"
         "def killing(self, master):\n"

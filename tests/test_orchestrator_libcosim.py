@@ -4,12 +4,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from _railrough_fmu_fixtures import wear_available
-from _railrough_standin import install_if_missing
 from orchestrator.runner import export_ssp, run
 
 libcosim = pytest.importorskip("libcosimpy.CosimExecution")
-pytestmark = pytest.mark.skipif(not wear_available(), reason="components.contact.wear not available yet")
 
 N = 64
 SCENARIO = f"""
@@ -31,7 +28,6 @@ NS = 10**9  # libcosim counts time in nanoseconds: one "second" is one passage h
 def test_libcosim_runs_the_exported_ssp_like_the_jacobi_master(tmp_path):
     from libcosimpy.CosimObserver import CosimObserver
 
-    install_if_missing()
     scenario = tmp_path / "s.toml"
     scenario.write_text(SCENARIO)
     ssp = export_ssp(scenario, tmp_path / "system.ssp")
