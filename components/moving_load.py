@@ -64,6 +64,12 @@ def _taper(gp: np.ndarray, reach: float) -> np.ndarray:
     return np.cos(0.5 * np.pi * t) ** 2
 
 
+def _separation_weight(gp: np.ndarray, d: float, L: float, harmonics: int) -> np.ndarray:
+    """``exp(i g' d)``, tapered beyond the cross-wheel reach when ``d != 0``."""
+    ph = np.exp(1j * gp * d)
+    return ph * _taper(gp, _cross_reach(L, harmonics)) if d else ph
+
+
 @dataclass(frozen=True)
 class WavenumberRule:
     """Quadrature nodes and weights in the shifted wavenumber ``g'`` [rad/m].
@@ -132,13 +138,11 @@ def _proxy(model, gp, omega0, speed, m, separations):
     diag[:, i0] = reg0
     off = -wfac[:, None] * dinv[:, 1:] * dinv[:, :-1] / (2 * np.pi * L)
     cols = []
-    reach = _cross_reach(L, (len(m) - 1) // 2)
     sub = slice(i0 % _CROSS_STRIDE, None, _CROSS_STRIDE)
     for d in separations:
-        ph = np.exp(1j * gp * d)[:, None]
+        ph = _separation_weight(gp, d, L, (len(m) - 1) // 2)[:, None]
         if d:
             # The sharp features come from W, common to all m: a subset of m suffices.
-            ph = ph * _taper(gp, reach)[:, None]
             cols += [ph * diag[:, sub], ph * off[:, sub]]
         else:
             cols += [diag, off]
@@ -316,9 +320,7 @@ def separation_blocks(
         gp = rule.nodes[i:i + chunk]
         _, dinv, wfac, reg0 = _factors(model, gp, omega0, speed, m)
         for d in seps:
-            h = rule.weights[i:i + chunk] * np.exp(1j * gp * d)
-            if d:
-                h = h * _taper(gp, _cross_reach(L, harmonics))
+            h = rule.weights[i:i + chunk] * _separation_weight(gp, d, L, harmonics)
             # sum_k c_k dinv_kp dinv_km is complex-symmetric in (p, m): one rank-K update.
             b = np.asfortranarray(np.sqrt(h * wfac)[:, None] * dinv)
             sym[d] = zsyrk(1.0, b, beta=1.0, c=sym[d], trans=1, overwrite_c=1)
