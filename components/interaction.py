@@ -196,17 +196,17 @@ class WheelTrackInteraction:
         InteractionResult
             Warns :class:`LossOfContactWarning` if any force is <= 0.
         """
-        rhs = self._rhs_static.copy()
-        if roughness is not None:
-            rhs += self.roughness_harmonics(roughness)[:, self._keep].reshape(-1)
-        return self._result(lu_solve(self._lu, rhs))
+        return self._result(lu_solve(self._lu, self._rhs(roughness)))
 
     def solve_unfactorised(self, roughness: np.ndarray | None = None) -> InteractionResult:
         """The same solution by a fresh dense solve (reference for benchmarks and tests)."""
-        rhs = self._rhs_static.copy()
-        if roughness is not None:
-            rhs += self.roughness_harmonics(roughness)[:, self._keep].reshape(-1)
-        return self._result(np.linalg.solve(self.matrix, rhs))
+        return self._result(np.linalg.solve(self.matrix, self._rhs(roughness)))
+
+    def _rhs(self, roughness) -> np.ndarray:
+        """Parametric excitation plus, if given, the roughness harmonics under each wheel."""
+        if roughness is None:
+            return self._rhs_static
+        return self._rhs_static + self.roughness_harmonics(roughness)[:, self._keep].reshape(-1)
 
     def _result(self, sol: np.ndarray) -> InteractionResult:
         nw, M = len(self.offsets), self.M
