@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .output import pyplot, save_csv, save_png
+
 DESCRIPTION = "vertical receptances: rail above a sleeper and at mid-span, wheel, contact spring"
 
 COLUMNS = ("frequency_Hz", "rail_above_sleeper_m_N", "rail_midspan_m_N", "wheel_m_N",
@@ -40,14 +42,10 @@ def compute(params, n: int = 400) -> np.ndarray:
 
 def make(out_dir: Path, params) -> list[Path]:
     """Write ``fig1.csv`` and ``fig1.png`` into ``out_dir``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     table = compute(params)
-    csv_path = Path(out_dir) / "fig1.csv"
-    np.savetxt(csv_path, table, delimiter=",", header=",".join(COLUMNS), comments="", fmt="%.8e")
+    csv_path = save_csv(Path(out_dir) / "fig1.csv", ",".join(COLUMNS), table)
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
     styles = [("-", "rail, above sleeper"), ("--", "rail, mid-span"), ("-.", "wheel"),
               (":", "contact spring")]
@@ -60,8 +58,5 @@ def make(out_dir: Path, params) -> list[Path]:
     ax.grid(True, which="both", lw=0.3)
     ax.legend()
     ax.set_title("Vertical receptances (Table 1)")
-    png = Path(out_dir) / "fig1.png"
-    fig.tight_layout()
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
+    png = save_png(fig, Path(out_dir) / "fig1.png")
     return [csv_path, png]

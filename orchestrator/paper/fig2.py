@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .output import pyplot, save_csv, save_png
+
 DESCRIPTION = "wheel/rail force on a smooth rail at 20, 40, 80 m/s: (a) spectrum, (b) over one bay"
 
 SPEEDS_M_S = (20.0, 40.0, 80.0)
@@ -46,19 +48,12 @@ def tables(results):
 
 def make(out_dir: Path, params) -> list[Path]:
     """Write ``fig2a.csv``, ``fig2b.csv`` and ``fig2.png`` into ``out_dir``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     results = compute(params)
     ta, tb = tables(results)
-    pa = Path(out_dir) / "fig2a.csv"
-    pb = Path(out_dir) / "fig2b.csv"
-    np.savetxt(pa, ta, delimiter=",", header="speed_m_s,frequency_Hz,force_amplitude_N",
-               comments="", fmt="%.8e")
-    np.savetxt(pb, tb, delimiter=",", header="speed_m_s,x_m,dynamic_force_N", comments="",
-               fmt="%.8e")
+    pa = save_csv(Path(out_dir) / "fig2a.csv", "speed_m_s,frequency_Hz,force_amplitude_N", ta)
+    pb = save_csv(Path(out_dir) / "fig2b.csv", "speed_m_s,x_m,dynamic_force_N", tb)
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(6.4, 7.6))
     styles = {20.0: "-", 40.0: "--", 80.0: "-."}
     for c in results:
@@ -79,8 +74,5 @@ def make(out_dir: Path, params) -> list[Path]:
     ax2.grid(True, lw=0.3)
     ax2.legend()
     ax2.set_title("(b) Position history (sleepers at 0 and 0.6 m)")
-    png = Path(out_dir) / "fig2.png"
-    fig.tight_layout()
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
+    png = save_png(fig, Path(out_dir) / "fig2.png")
     return [pa, pb, png]

@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .output import pyplot, save_png
+
 DESCRIPTION = "transient 2D traction and slip velocity over a 40 mm, 10 um sinusoidal rail (40 m/s)"
 
 WAVELENGTH_M = 0.04
@@ -61,10 +63,7 @@ def compute(params, points_per_cm: int = 64):
 
 
 def make(out_dir: Path, params) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     data = compute(params)
     out_dir = Path(out_dir)
@@ -93,8 +92,5 @@ def make(out_dir: Path, params) -> list[Path]:
     for ax in (ax1, ax2):
         ax.grid(True, alpha=0.3)
     fig.suptitle("Transient 2D contact, 40 mm / 10 µm sinusoidal rail, ξ = 0.001", fontsize=10)
-    fig.tight_layout()
-    png = out_dir / "fig3.png"
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
+    png = save_png(fig, out_dir / "fig3.png")
     return [csv_path, png]

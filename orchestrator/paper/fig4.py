@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .output import pyplot, save_png
+
 DESCRIPTION = "FASTSIM local wear-rate map at the maximum force and one-passage wear, 2D vs FASTSIM (40 m/s)"
 
 
@@ -51,10 +53,7 @@ def compute(params, x=None, force=None):
 
 
 def make(out_dir: Path, params, data=None) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     params = params.replace(**{"operation.speed_m_s": 40.0, "operation.wheel_offsets_m": [0.0],
                                "contact.creepage_lat": 0.0, "contact.spin_1_m": 0.0})
@@ -96,10 +95,7 @@ def make(out_dir: Path, params, data=None) -> list[Path]:
     ax.set_aspect("equal")
     ax.legend(loc="upper right", fontsize=8, facecolor="0.85")
     ax.set_xlim(-1.3 * a_ell, 1.3 * a_ell)
-    fig.tight_layout()
-    pa_png = out_dir / "fig4a.png"
-    fig.savefig(pa_png, dpi=120)
-    plt.close(fig)
+    pa_png = save_png(fig, out_dir / "fig4a.png")
 
     fig, ax = plt.subplots(figsize=(6.5, 4.0))
     ax.plot(d["x"], d["wear_2d"] * 1e9, "k-", label="two-dimensional model (transient)")
@@ -109,8 +105,5 @@ def make(out_dir: Path, params, data=None) -> list[Path]:
     ax.set_title("(b) rail wear for one wheel passage on the smooth rail (40 m/s)", fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    pb_png = out_dir / "fig4b.png"
-    fig.savefig(pb_png, dpi=120)
-    plt.close(fig)
+    pb_png = save_png(fig, out_dir / "fig4b.png")
     return [pa, pa_png, pb, pb_png]

@@ -12,17 +12,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .growth import grow, save_csv
+from .growth import grow
+from .output import pyplot, save_csv, save_png
 
 DESCRIPTION = "roughness growth from a smooth rail at 20 and 40 m/s, profile after every 10,000 passages"
 SPEEDS = (20.0, 40.0)
 
 
 def make(out_dir: Path, params) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     from components.interaction import WheelTrackInteraction
 
@@ -50,8 +48,5 @@ def make(out_dir: Path, params) -> list[Path]:
         ax.grid(True, lw=0.3)
         ax.legend(loc="lower right", fontsize=8)
         ax.set_title(f"({tag}) {c:g} m/s: profile after each 10,000 passages")
-    png = Path(out_dir) / "fig5.png"
-    fig.tight_layout()
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
+    png = save_png(fig, Path(out_dir) / "fig5.png")
     return [csv, png]

@@ -12,17 +12,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .growth import final_spectrum, grow, pinned_pinned_Hz, save_csv
+from .growth import final_spectrum, grow, pinned_pinned_Hz
+from .output import pyplot, save_csv, save_png
 
 DESCRIPTION = "roughness spectra after 100,000 passages from a smooth rail at 20, 40, 60, 80 m/s"
 SPEEDS = (20.0, 40.0, 60.0, 80.0)
 
 
 def make(out_dir: Path, params) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     rows = []
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
@@ -42,8 +40,5 @@ def make(out_dir: Path, params) -> list[Path]:
     ax.grid(True, which="both", lw=0.3)
     ax.legend()
     ax.set_title(f"After 100,000 passages (arrows: pinned-pinned, {f_pp:.0f} Hz)")
-    png = Path(out_dir) / "fig6.png"
-    fig.tight_layout()
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
+    png = save_png(fig, Path(out_dir) / "fig6.png")
     return [csv, png]

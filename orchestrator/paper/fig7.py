@@ -11,7 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .growth import final_spectrum, grow, pinned_pinned_Hz, save_csv
+from .growth import final_spectrum, grow, pinned_pinned_Hz
+from .output import pyplot, save_csv, save_png
 
 DESCRIPTION = "rail pad stiffness 3.5e8 vs 0.7e8 N/m at 40 m/s: profile and spectrum after 100,000 passages"
 PADS = (3.5e8, 0.7e8)
@@ -19,10 +20,7 @@ SPEED = 40.0
 
 
 def make(out_dir: Path, params) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     rows_a, rows_b = [], []
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(6.4, 7.6))
@@ -38,7 +36,7 @@ def make(out_dir: Path, params) -> list[Path]:
         ax1.plot(x, r * 1e6, ls, color="k", lw=0.9, label=label)
         ax2.semilogx(k, lev, ls, color="k", lw=0.9, label=label)
     k_pp = 2 * np.pi * pinned_pinned_Hz(params) / SPEED
-    y = np.interp(k_pp, *final_spectrum(ds))
+    y = np.interp(k_pp, k, lev)
     ax2.annotate("", xy=(k_pp, y), xytext=(k_pp, y + 12), arrowprops=dict(arrowstyle="->", lw=0.8))
     pa = save_csv(Path(out_dir) / "fig7a.csv", "pad_stiffness_N_m,x_m,roughness_m", rows_a)
     pb = save_csv(Path(out_dir) / "fig7b.csv", "pad_stiffness_N_m,wavenumber_rad_m,level_dB", rows_b)
@@ -52,8 +50,5 @@ def make(out_dir: Path, params) -> list[Path]:
     for ax in (ax1, ax2):
         ax.grid(True, which="both", lw=0.3)
         ax.legend()
-    png = Path(out_dir) / "fig7.png"
-    fig.tight_layout()
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
+    png = save_png(fig, Path(out_dir) / "fig7.png")
     return [pa, pb, png]

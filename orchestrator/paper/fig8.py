@@ -13,7 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .growth import PASSAGES, final_spectrum, grow, save_csv
+from .growth import PASSAGES, final_spectrum, grow
+from .output import pyplot, save_csv, save_png
 
 DESCRIPTION = "single wheel vs the four wheels of two bogies: spectra after 100,000 wheel passages"
 SPEEDS = (20.0, 40.0)
@@ -21,10 +22,7 @@ CLASS87_OFFSETS_M = [0.0, 3.3, 10.0, 13.3]
 
 
 def make(out_dir: Path, params) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     rows = []
     fig, axes = plt.subplots(2, 1, figsize=(6.4, 7.6))
@@ -44,8 +42,5 @@ def make(out_dir: Path, params) -> list[Path]:
         ax.legend()
         ax.set_title(f"({tag}) {c:g} m/s, 100,000 wheel passages")
     csv = save_csv(Path(out_dir) / "fig8.csv", "speed_m_s,wheels,wavenumber_rad_m,level_dB", rows)
-    png = Path(out_dir) / "fig8.png"
-    fig.tight_layout()
-    fig.savefig(png, dpi=120)
-    plt.close(fig)
+    png = save_png(fig, Path(out_dir) / "fig8.png")
     return [csv, png]

@@ -59,8 +59,3 @@ def pinned_pinned_Hz(params) -> float:
     f = np.linspace(800.0, 1400.0, 1201)
     h = np.abs(rail_receptance(model, 2 * np.pi * f, 0.5 * model.spacing))
     return float(f[np.argmax(h)])
-
-
-def save_csv(path: Path, header: str, rows: list[np.ndarray]) -> Path:
-    np.savetxt(path, np.vstack(rows), delimiter=",", header=header, comments="", fmt="%.8e")
-    return path
