@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import json
 import tempfile
 from pathlib import Path
 
@@ -15,3 +16,25 @@ def built_fmus(grid_points: int = 64, wheels: int = 1, names: tuple[str, ...] | 
     out = Path(tempfile.mkdtemp(prefix=f"railrough_fmus_n{grid_points}_w{wheels}_"))
     build_fmus(out, grid_points=grid_points, wheels=wheels, names=names)
     return out
+
+
+SMALL_GRID = 64
+
+
+def small_scenario(seed: int, **run) -> str:
+    """A fast growth scenario: 64 points, harmonics to L/31, 3 blocks of 10,000 passages
+    from a random profile 30 dB under the ISO 3095 limit; ``run`` adds [run] settings."""
+    extra = "".join(f"{k} = {json.dumps(v)}\n" for k, v in run.items())
+    return f"""
+[numerics]
+grid_points = {SMALL_GRID}
+min_wavelength_m = {0.6 / 31!r}
+
+[run]
+passages = 30000
+block = 10000
+{extra}[run.initial]
+kind = "random"
+seed = {seed}
+level_offset_dB = -30.0
+"""

@@ -8,24 +8,12 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from _railrough_fmu_fixtures import built_fmus
+from _railrough_fmu_fixtures import SMALL_GRID, built_fmus, small_scenario
 from orchestrator.runner import export_ssp, resume, run
 from orchestrator.system import ScenarioError, read_ssp, system_from_scenario
 
-N = 64
-SCENARIO = f"""
-[numerics]
-grid_points = {N}
-min_wavelength_m = {0.6 / 31!r}
-
-[run]
-passages = 30000
-block = 10000
-[run.initial]
-kind = "random"
-seed = 11
-level_offset_dB = -30.0
-"""
+N = SMALL_GRID
+SCENARIO = small_scenario(seed=11)
 ARRAYS = ("passages", "block_size", "roughness", "wear", "rms", "band_level", "spectrum_level")
 
 

@@ -4,24 +4,13 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from _railrough_fmu_fixtures import SMALL_GRID, small_scenario
 from orchestrator.runner import export_ssp, run
 
 libcosim = pytest.importorskip("libcosimpy.CosimExecution")
 
-N = 64
-SCENARIO = f"""
-[numerics]
-grid_points = {N}
-min_wavelength_m = {0.6 / 31!r}
-[run]
-passages = 30000
-block = 10000
-algorithm = "jacobi"
-[run.initial]
-kind = "random"
-seed = 5
-level_offset_dB = -30.0
-"""
+N = SMALL_GRID
+SCENARIO = small_scenario(seed=5, algorithm="jacobi")
 NS = 10**9  # libcosim counts time in nanoseconds: one "second" is one passage here
 
 
