@@ -112,10 +112,20 @@ MUTANTS = (
            "                    self.links.apply(name, inputs)\n                    slave.do_step(t, h)\n",
            "                    pass\n", ("tests/test_cosim_general.py",)),
     Mutant("the EN 15461 decay rate uses 8.686 instead of 4.343", "components/decay.py",
-           "4.343", "8.686", ("tests/test_track_decay.py",)),
+           "EN15461_CONSTANT_DB = 4.343", "EN15461_CONSTANT_DB = 8.686", ("tests/test_track_decay.py",)),
     Mutant("Carter's saturation creepage is half its value", "components/contact/carter.py",
-           "return self.mu * self.a / self.R", "return 0.5 * self.mu * self.a / self.R",
+           "return 2.0 * self.mu * self.p0 / self.e_star", "return self.mu * self.p0 / self.e_star",
            ("tests/test_contact_carter.py", "tests/test_contact_wear.py")),
+    Mutant("the Bloch decay rate uses 10 lg e instead of 20 lg e", "components/decay.py",
+           "DB_PER_NEPER = 20.0 / math.log(10.0)", "DB_PER_NEPER = 10.0 / math.log(10.0)",
+           ("tests/test_track_decay.py",)),
+    Mutant("the operator cache key leaves out the speed", "components/interaction.py",
+           '"speed": float(speed), ', "", ("tests/test_track_interaction.py", "tests/test_cosim_general.py")),
+    Mutant("a checkpoint's checksum is not checked", "orchestrator/checkpoints.py",
+           "            if _sha256(checkpoint / name) != digest:", "            if False:",
+           ("tests/test_guards.py", "tests/test_orchestrator.py")),
+    Mutant("archive entries with .. are let through", "orchestrator/archives.py",
+           'if ".." in parts:', 'if "..." in parts:', ("tests/test_archives.py",)),
 )
 
 

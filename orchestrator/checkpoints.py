@@ -29,12 +29,13 @@ from typing import Any
 
 import numpy as np
 
+from .guards import RunError
 from .records import RecordLog
 
 __all__ = ["Checkpointer", "CheckpointError", "ReplayLog"]
 
 
-class CheckpointError(RuntimeError):
+class CheckpointError(RunError):
     """A checkpoint that cannot be used (missing, or its files do not match their checksums)."""
 
 

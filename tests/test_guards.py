@@ -176,3 +176,19 @@ def test_an_unwritable_folder_is_refused(tmp_path):
         target.chmod(0o500)
     with pytest.raises(RunError, match=str(target)):
         run(None, target, backend="local", quiet=True)
+
+
+def test_a_damaged_checkpoint_is_refused_not_trusted(tmp_path, capsys):
+    from railrough.orchestrator.cli import main
+
+    scen = tmp_path / "s.toml"
+    scen.write_text(small_scenario(seed=4))
+    out = tmp_path / "o"
+    assert not run(scen, out, backend="local", quiet=True, plots=False, max_blocks=2)["finished"]
+    state = out / "checkpoints" / (out / "checkpoints" / "latest").read_text() / "store.state"
+    data = bytearray(state.read_bytes())
+    data[len(data) // 2] ^= 0x01  # one bit
+    state.write_bytes(bytes(data))
+    assert main(["run", "--resume", str(out), "--quiet", "--no-plots"]) == 1
+    line = capsys.readouterr().out.strip()
+    assert "store.state: checksum mismatch, the checkpoint is damaged" in line and "\n" not in line

@@ -63,3 +63,24 @@ def test_fig7_soft_pad_reduces_roughness(out):
     stiff, soft = b[b[:, 0] == 3.5e8], b[b[:, 0] == 0.7e8]
     below = stiff[:, 1] < 150  # "for most of the wavelengths" (the long ones here)
     assert np.mean(soft[below, 2] < stiff[below, 2]) > 0.7
+
+
+def test_fig8_four_wheels_grow_less_at_most_wavenumbers_but_only_a_little(out, capsys):
+    """Paper Sec. 4.3: the four driving wheels of a Class 87 (two bogies, 3.3 m wheelbase, 10 m
+    apart) grow less roughness than one wheel at most wavenumbers, with extra dips and peaks."""
+    from railrough.orchestrator.paper.fig8 import compare
+
+    assert main(["paper", "fig8", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    data = _load(out / "fig8.csv")
+    for c in (20.0, 40.0):
+        one = data[(data[:, 0] == c) & (data[:, 1] == 1)]
+        four = data[(data[:, 0] == c) & (data[:, 1] == 4)]
+        assert np.array_equal(one[:, 2], four[:, 2])
+        r = compare(one[:, 2], one[:, 3], four[:, 3])
+        assert r["harmonics"] == np.count_nonzero(one[:, 2] < 1300)
+        assert r["lower_fraction"] > 0.5  # "at most wavenumbers"
+        assert r["mean_dB"] < 0 and r["rms_dB"] > 0.5  # lower on average, with dips and peaks of its own
+        assert abs(r["mean_dB"]) < 1.0  # and here only a little (docs/track.md, Fig. 8)
+        assert f"{c:g} m/s, {r['harmonics']} harmonics below 1300 rad/m: four wheels lower at " \
+               f"{r['lower_fraction']:.0%}" in printed
