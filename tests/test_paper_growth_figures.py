@@ -84,3 +84,5 @@ def test_fig8_four_wheels_grow_less_at_most_wavenumbers_but_only_a_little(out, c
         assert abs(r["mean_dB"]) < 1.0  # and here only a little (docs/track.md, Fig. 8)
         assert f"{c:g} m/s, {r['harmonics']} harmonics below 1300 rad/m: four wheels lower at " \
                f"{r['lower_fraction']:.0%}" in printed
+    # why the effect is small: the wheel 3.3 m behind feels a few per cent of the force at c/L
+    assert "cross receptance 3.3 m away / point receptance at the sleeper-passing frequency 67 Hz: 3." in printed

@@ -37,6 +37,19 @@ def compare(k: np.ndarray, single: np.ndarray, four: np.ndarray) -> dict[str, fl
             "median_dB": float(np.median(d)), "rms_dB": float(np.sqrt(np.mean(d**2)))}
 
 
+def cross_receptance_ratio(params, frequency_Hz: float, distance_m: float) -> float:
+    """|H(x -> x + d)| / |H(x -> x)| of the rail over a sleeper (x = 0), Sec. 2's receptance.
+
+    How strongly a wheel ``distance_m`` behind feels another's force at ``frequency_Hz``.
+    """
+    from ...components.receptance import rail_receptance
+    from ...components.track import TrackModel
+
+    model = TrackModel.from_parameters(params)
+    omega = np.array([2 * np.pi * frequency_Hz])
+    return float(abs(rail_receptance(model, omega, 0.0, distance_m)[0]) / abs(rail_receptance(model, omega, 0.0, 0.0)[0]))
+
+
 def make(out_dir: Path, params) -> list[Path]:
     plt = pyplot()
 
@@ -65,6 +78,10 @@ def make(out_dir: Path, params) -> list[Path]:
               f"{r['lower_fraction']:.0%}; level difference {r['mean_dB']:+.2f} dB on average "
               f"({r['mean_where_lower_dB']:+.2f} dB where lower, median {r['median_dB']:+.2f} dB, "
               f"rms {r['rms_dB']:.2f} dB)")
+        f0 = c / params.sleeper.spacing_m
+        ratio = cross_receptance_ratio(params, f0, CLASS87_OFFSETS_M[1])
+        print(f"{c:g} m/s: cross receptance {CLASS87_OFFSETS_M[1]:g} m away / point receptance at the "
+              f"sleeper-passing frequency {f0:.0f} Hz: {ratio:.1%}")
     csv = save_csv(Path(out_dir) / "fig8.csv", "speed_m_s,wheels,wavenumber_rad_m,level_dB", rows)
     png = save_png(fig, Path(out_dir) / "fig8.png")
     return [csv, png]
