@@ -24,8 +24,10 @@ physics; other FMUs run through fmpy in either backend.
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import importlib
+import weakref
 import json
 import re
 import tempfile
@@ -320,6 +322,8 @@ class FmuSlave(Slave):
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=cs.modelIdentifier, instanceName=name)
         self._call("fmi2Instantiate", self.fmu.instantiate, callbacks=callbacks, loggingOn=True)
+        self._freed = False
+        _LIVE.add(self)
 
     def _call(self, call: str, fn, *args, **kwargs):
         from fmpy.fmi1 import FMICallException
@@ -420,8 +424,10 @@ class FmuSlave(Slave):
         """
         from fmpy.fmi1 import FMICallException
 
-        if self._fatal:
+        if self._fatal or self._freed:
             return
+        self._freed = True
+        _LIVE.discard(self)
         try:
             if self._initialised and not self._error:
                 self.fmu.terminate()
@@ -429,6 +435,20 @@ class FmuSlave(Slave):
             pass  # the FMU refused to terminate: it is freed all the same
         finally:
             self.fmu.freeInstance()
+
+
+#: Instances not yet freed: an FMU left alive until the interpreter shuts down can corrupt the heap
+#: there (a pythonfmu FMU frees Python objects after the interpreter is gone), so they are ended first.
+_LIVE: "weakref.WeakSet[FmuSlave]" = weakref.WeakSet()
+
+
+@atexit.register
+def _terminate_live() -> None:
+    for slave in list(_LIVE):
+        try:
+            slave.terminate()
+        except Exception:  # noqa: BLE001 - shutting down: nothing is left to report to
+            pass
 
 
 # ---------------------------------------------------------------- local ----

@@ -360,3 +360,20 @@ def test_a_loop_of_direct_dependencies_is_refused():
                                             "order as run.order"):
         derive_order(["a", "b", "c"], loop, slaves)
     assert derive_order(["c", "b", "a"], loop[1:], slaves) == ["b", "c", "a"]
+
+
+def test_fmus_left_alive_are_ended_at_exit(tmp_path):
+    """FMU instances a script forgot to terminate are terminated and freed by an exit handler, before
+    the interpreter goes (a pythonfmu instance freed after it can corrupt the heap), and only once."""
+    from railrough.orchestrator import backends
+
+    slave = backends.FmuSlave("left_alive", built_fmus(SMALL_GRID) / "RoughnessStore.fmu", tmp_path / "unzip")
+    slave.setup(0.0)
+    assert slave in backends._LIVE
+    calls = []
+    free = slave.fmu.freeInstance
+    slave.fmu.freeInstance = lambda: calls.append("free") or free()
+    backends._terminate_live()
+    assert calls == ["free"] and slave not in backends._LIVE
+    slave.terminate()  # a later terminate by the script is harmless
+    assert calls == ["free"]
