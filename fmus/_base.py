@@ -457,7 +457,7 @@ class RailroughSlave(Fmi2Slave):
             if new is not None and new.shape == (len(vrs),):
                 for pos, number, index in groups:
                     flat, part = self._flat[number], new[pos]
-                    if not np.array_equal(flat[index], part, equal_nan=True):
+                    if not np.array_equal(flat[index], part):
                         flat[index] = part
                         self._dirty = self._dirty or not self.STATEFUL
                         self._unchecked = True
