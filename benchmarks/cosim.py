@@ -12,6 +12,7 @@ per block of each and the ratios (goals: fmu/local <= 1.1, local/physics
 
     python benchmarks/cosim.py                       Table 1, 600 points, 20 blocks of 1,000
     python benchmarks/cosim.py --grid-points 300 --blocks 40
+    python benchmarks/cosim.py --calls               also: each FMI call of an FMU block, timed
 """
 
 from __future__ import annotations
@@ -43,6 +44,32 @@ def physics_block(grid_points: int, repeat: int) -> float:
     return (time.perf_counter() - t0) / repeat
 
 
+def timed_calls(run_block) -> list[tuple[str, str, int, float, float]]:
+    """Time every FMI call of the FMU backend while ``run_block()`` runs: rows (instance, call,
+    values, calls, seconds) per (instance, call), the most costly first."""
+    from railrough.orchestrator import backends
+
+    stats: dict[tuple[str, str, int], list[float]] = {}
+    original = backends.FmuSlave._call
+
+    def call(self, name, fn, *args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return original(self, name, fn, *args, **kwargs)
+        finally:
+            size = args[2] if len(args) > 2 and isinstance(args[2], int) else 0
+            row = stats.setdefault((self.name, name, size), [0, 0.0])
+            row[0] += 1
+            row[1] += time.perf_counter() - t0
+
+    backends.FmuSlave._call = call
+    try:
+        run_block()
+    finally:
+        backends.FmuSlave._call = original
+    return sorted(((*k, *v) for k, v in stats.items()), key=lambda r: -r[4])
+
+
 def _numerics(grid_points: int) -> dict:
     return {"numerics.grid_points": grid_points,
             "numerics.min_wavelength_m": max(0.005, 0.6 / ((grid_points - 1) // 2))}
@@ -55,6 +82,7 @@ def main(argv=None) -> int:
     p.add_argument("--block", type=float, default=1_000.0)
     p.add_argument("--repeat", type=int, default=3, help="runs per backend, alternating (the fastest is kept)")
     p.add_argument("--algorithm", default="gauss-seidel", choices=("gauss-seidel", "jacobi"))
+    p.add_argument("--calls", action="store_true", help="then time each FMI call of an FMU run")
     args = p.parse_args(argv)
 
     from railrough.orchestrator.master import Master, prepare_slaves
@@ -91,6 +119,22 @@ def main(argv=None) -> int:
         print(f"one track solve + one wear evaluation, called directly: {1e3 * direct:.2f} ms")
         print(f"fmu / local time per block        = {rows['fmu'][1] / rows['local'][1]:.2f}  (goal <= 1.1)")
         print(f"local block / solve + wear        = {rows['local'][1] / direct:.2f}  (goal <= 1.3)")
+        if args.calls:
+            system = system_from_scenario(doc, fmu_dir=tmp / "fmus")
+            slaves = prepare_slaves(system, "fmu", tmp / "calls")
+            master = Master(system, slaves, tmp / "calls")
+            master.initialise()
+            rows_calls = timed_calls(master.run)
+            blocks = master.state.block
+            master.terminate()
+            print(f"FMI calls of one FMU block (mean over {blocks} blocks):")
+            total = 0.0
+            for name, call, size, count, seconds in rows_calls:
+                total += seconds
+                values = f"{size:5d} values" if size else " " * 12
+                print(f"  {name:10s} {call:16s} {values} {count / blocks:5.2f} per block "
+                      f"{1e6 * seconds / count:8.0f} us per call")
+            print(f"  all calls: {1e3 * total / blocks:.2f} ms per block")
     return 0
 
 
