@@ -384,6 +384,18 @@ def physics_warnings(physics: Mapping[str, Any], run: Mapping[str, Any]) -> list
 
 # -------------------------------------------------------------- FMU names ----
 
+def dotted_keys(document: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Nested tables as dotted keys, lists kept (``{"pad": {"stiffness_N_m": v}}`` -> ``{"pad.stiffness_N_m": v}``)."""
+    out: dict[str, Any] = {}
+    for key, value in document.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            out.update(dotted_keys(value, name + "."))
+        else:
+            out[name] = value
+    return out
+
+
 def flatten(document: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
     """``{section: {key: value}}`` -> ``{"section.key": value}``, lists as ``key[1]``, ``key[2]`` .."""
     flat: dict[str, Any] = {}

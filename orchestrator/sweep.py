@@ -77,7 +77,7 @@ from typing import Any, Callable, Mapping
 
 import railrough
 from railrough.components import parameter_table as table
-from railrough.components.scenario import ScenarioError, load_scenario, read_scenario
+from railrough.components.scenario import ScenarioError, dotted_keys, load_scenario, read_scenario
 
 __all__ = ["SweepError", "Case", "Sweep", "CasePlan", "read_sweep", "plan", "run_case", "run_sweep",
            "toml_text", "QUANTITY_HELP"]
@@ -201,18 +201,6 @@ class CasePlan:
 
 # ------------------------------------------------------------ the sweep file ----
 
-def _flat(document: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    """Nested tables as dotted keys (``{"pad": {"stiffness_N_m": v}}`` -> ``{"pad.stiffness_N_m": v}``)."""
-    out = {}
-    for key, value in document.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            out.update(_flat(value, name + "."))
-        else:
-            out[name] = value
-    return out
-
-
 def _is_scenario_key(key: str) -> bool:
     try:
         table.by_key(key)
@@ -286,7 +274,7 @@ def _absolute_files(document: dict[str, Any], directory: Path) -> dict[str, Any]
 def _keys(doc: Any, label: str) -> tuple[dict[str, Any], list[str]]:
     if not isinstance(doc, Mapping):
         return {}, [f"{label} must be a table of scenario keys, got {type(doc).__name__}"]
-    flat = _flat(doc)
+    flat = dotted_keys(doc)
     problems = [f"{label}.{k!r}: not a scenario key (railrough parameters lists them)"
                 for k in flat if not _is_scenario_key(k)]
     return flat, problems
@@ -660,11 +648,18 @@ def _fmus(out: Path, plans: list[CasePlan]) -> dict[str, Path]:
 
 
 class _Cluster:
-    """A dask client: on a new local cluster of process workers, or on the cluster at ``scheduler``."""
+    """A dask client: on a new local cluster of process workers, or on the cluster at ``scheduler``.
+
+    A local cluster's nannies set ``OMP_NUM_THREADS=1`` and the like in this process's environment
+    before each worker starts (``distributed.nanny.pre-spawn-environ``); the environment is given
+    back as it was when the cluster closes, so that processes started afterwards (a run, an FMU
+    build) see the user's settings, not the workers'.
+    """
 
     def __init__(self, workers: int, scheduler: str | None):
         self.workers, self.scheduler = workers, scheduler
         self.cluster = self.client = None
+        self._environ: dict[str, str] | None = None
 
     def __enter__(self):
         import logging
@@ -684,15 +679,33 @@ class _Cluster:
                 raise SweepError([f"the cluster has no worker (waited {WORKER_TIMEOUT_S:g} s)"],
                                  self.scheduler) from None
         else:
-            self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                        dashboard_address=None, silence_logs=logging.ERROR)
-            self.client = Client(self.cluster, set_as_default=False)
+            self._environ = dict(os.environ)
+            try:
+                self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                            dashboard_address=None, silence_logs=logging.ERROR)
+                self.client = Client(self.cluster, set_as_default=False)
+            except BaseException:
+                if self.cluster is not None:
+                    self.cluster.close()
+                self._restore_environ()
+                raise
         return self.client
 
     def __exit__(self, *exc):
-        self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
+        try:
+            self.client.close()
+            if self.cluster is not None:
+                self.cluster.close()
+        finally:
+            self._restore_environ()
+
+    def _restore_environ(self) -> None:
+        if self._environ is None:
+            return
+        for key in set(os.environ) - set(self._environ):
+            del os.environ[key]
+        os.environ.update(self._environ)
+        self._environ = None
 
 
 class SweepResult(dict):

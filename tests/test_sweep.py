@@ -82,8 +82,11 @@ def folder(tmp_path_factory):
 def cluster():
     from distributed import LocalCluster
 
+    environ = dict(os.environ)  # the nannies set OMP_NUM_THREADS=1 and the like here: not for later tests
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c:
         yield c
+    os.environ.clear()
+    os.environ.update(environ)
 
 
 @pytest.fixture(scope="module")
@@ -119,6 +122,21 @@ def test_a_failing_case_is_reported_and_the_others_finish(reference, capsys):
     assert rows[1].startswith("case_000,80,30000.0,0.001,failed,,,") and "the grid has 80 points" in rows[1]
     assert rows[2].startswith("case_001,64,5000.0,0.001,finished,5000.0,")
     assert (out / "sweep.png").stat().st_size > 10_000
+
+
+def test_a_local_cluster_gives_the_environment_back(monkeypatch):
+    """The workers' OMP_NUM_THREADS=1 (set here by dask's nannies) must not reach what this process
+    starts after a sweep: BLAS with other thread counts rounds differently, and resumed runs would
+    no longer equal uninterrupted ones bit for bit."""
+    from railrough.orchestrator.sweep import _Cluster
+
+    monkeypatch.setenv("OMP_NUM_THREADS", "2")
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    before = dict(os.environ)
+    with _Cluster(1, None) as client:
+        assert set(client.run(lambda: os.environ.get("OPENBLAS_NUM_THREADS")).values()) == {"1"}  # the workers
+        assert os.environ.get("OPENBLAS_NUM_THREADS") == "1"
+    assert dict(os.environ) == before
 
 
 def test_the_combined_netcdf_holds_every_case_as_its_own_results(reference):

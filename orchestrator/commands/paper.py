@@ -46,21 +46,12 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from railrough.components.scenario import ScenarioError, load_scenario
+    from railrough.components.scenario import load_scenario
 
-    try:
-        params = load_scenario(args.scenario).parameters()
-    except ScenarioError as exc:
-        for problem in exc.problems:
-            print(f"{args.scenario}: {problem}")
-        return 1
-    from ..guards import RunError, output_folder
+    from ..guards import output_folder
 
-    try:
-        out = output_folder(args.out)
-    except RunError as exc:
-        print(f"railrough {args.command}: {exc}")
-        return 1
+    params = load_scenario(args.scenario).parameters()  # a ScenarioError or RunError: one line (cli.main)
+    out = output_folder(args.out)
     module = importlib.import_module(f"{paper.__name__}.{args.figure}")
     for path in module.make(out, params):
         print(path)

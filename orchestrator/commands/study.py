@@ -43,24 +43,13 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from railrough.components.scenario import ScenarioError, load_scenario
+    from railrough.components.scenario import dotted_keys, load_scenario
 
-    from ..paper.growth import dotted
+    from ..guards import output_folder
 
-    try:
-        sc = load_scenario(args.scenario)
-    except ScenarioError as exc:
-        for problem in exc.problems:
-            print(f"{args.scenario}: {problem}")
-        return 1
-    from ..guards import RunError, output_folder
-
-    try:
-        out = output_folder(args.out)
-    except RunError as exc:
-        print(f"railrough {args.command}: {exc}")
-        return 1
+    sc = load_scenario(args.scenario)  # a ScenarioError or RunError: one line (cli.main)
+    out = output_folder(args.out)
     module = importlib.import_module(f"{studies.__name__}.{args.study.replace('-', '_')}")
-    for path in module.make(out, sc.parameters(), dotted(sc.given)):
+    for path in module.make(out, sc.parameters(), dotted_keys(sc.given)):
         print(path)
     return 0

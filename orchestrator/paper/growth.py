@@ -34,18 +34,6 @@ def scenario_text(settings: dict[str, Any]) -> str:
     return "\n".join(f"[{s}]\n" + "\n".join(lines) + "\n" for s, lines in sections.items())
 
 
-def dotted(document: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    """A scenario document as dotted keys (tables of tables flattened, lists kept)."""
-    out = {}
-    for key, value in document.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, dict):
-            out.update(dotted(value, name + "."))
-        else:
-            out[name] = value
-    return out
-
-
 def grow(work: Path, name: str, settings: dict[str, Any], passages: int = PASSAGES,
          block: int = BLOCK):
     """Run one growth scenario in ``work/name`` and return its results as an xarray Dataset."""
