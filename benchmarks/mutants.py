@@ -126,6 +126,13 @@ MUTANTS = (
            ("tests/test_guards.py", "tests/test_orchestrator.py")),
     Mutant("archive entries with .. are let through", "orchestrator/archives.py",
            'if ".." in parts:', 'if "..." in parts:', ("tests/test_archives.py",)),
+    Mutant("the sweep leaves its workers' environment in this process", "orchestrator/sweep.py",
+           "        finally:\n            self._restore_environ()\n", "        finally:\n            pass\n",
+           ("tests/test_sweep.py",)),
+    Mutant("FMUs left alive are not ended at exit", "orchestrator/backends.py",
+           "        _LIVE.add(self)\n", "", ("tests/test_cosim_general.py",)),
+    Mutant("the four wheels' comparison of Fig. 8 takes every harmonic", "orchestrator/paper/fig8.py",
+           "    sel = k < K_MAX\n", "    sel = k < np.inf\n", ("tests/test_paper_growth_figures.py",)),
 )
 
 
