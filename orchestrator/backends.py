@@ -27,10 +27,10 @@ from __future__ import annotations
 import atexit
 import ctypes
 import importlib
-import weakref
 import json
 import re
 import tempfile
+import weakref
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Sequence
@@ -322,7 +322,6 @@ class FmuSlave(Slave):
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=cs.modelIdentifier, instanceName=name)
         self._call("fmi2Instantiate", self.fmu.instantiate, callbacks=callbacks, loggingOn=True)
-        self._freed = False
         _LIVE.add(self)
 
     def _call(self, call: str, fn, *args, **kwargs):
@@ -349,6 +348,7 @@ class FmuSlave(Slave):
         return self.messages[self._call_start:] if self.busy else []
 
     _call_start = 0
+    _freed = False
 
     def setup(self, start: float = 0.0, stop: float | None = None) -> None:
         self._call("fmi2SetupExperiment", self.fmu.setupExperiment, None, start, stop)
