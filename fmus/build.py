@@ -69,8 +69,17 @@ def build_fmus(out: str | Path, grid_points: int | None = None, wheels: int | No
                wheel_offsets: Sequence[float] | None = None,
                names: Iterable[str] | None = None) -> list[Path]:
     """Build the FMUs into ``out/<Name>.fmu`` and return their paths."""
+    import pythonfmu
     from pythonfmu import FmuBuilder
 
+    if not FmuBuilder.has_binary():
+        # pythonfmu embeds a copy of its Python part in every FMU and puts the FMU's resources first on
+        # sys.path when the FMU is instantiated: imported from there it has no binaries to build with.
+        raise RuntimeError(
+            f"pythonfmu was imported from {Path(pythonfmu.__file__).parent}, which holds no FMU binary for "
+            "this platform (an FMU's embedded copy, loaded when an FMU ran in this process before pythonfmu "
+            "was imported): build the FMUs in a fresh process (`railrough build-fmus`) or import pythonfmu "
+            "before running FMUs")
     structure = registry.structure_defaults(grid_points, wheels, wheel_offsets)
     attrs = registry.class_attributes(structure)
     out = Path(out)

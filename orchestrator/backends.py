@@ -29,6 +29,7 @@ import ctypes
 import importlib
 import json
 import re
+import sys
 import tempfile
 import weakref
 from dataclasses import dataclass
@@ -273,6 +274,36 @@ def _check_fmu(name: str, fmu: str | Path, md, root: ET.Element) -> None:
             f"(fmus.*); rebuild it with `railrough build-fmus` (railrough {railrough.__version__})")
 
 
+class _imports_kept_first:
+    """Keep this process's modules and their search order through an FMU's instantiation.
+
+    A pythonfmu FMU runs in this very interpreter: it inserts its ``resources``
+    folder at the front of ``sys.path`` and carries a copy of pythonfmu without
+    the binaries, so the first ``import pythonfmu`` of the process, made by the
+    FMU's module, would take that copy (and an FMU build afterwards would write
+    FMUs without binaries).  The installed pythonfmu is imported first if there
+    is one and the FMU carries a copy; the folders the FMU adds stay on the
+    path, behind the ones that were there.
+    """
+
+    def __init__(self, unzipped: str | Path):
+        self.embeds_pythonfmu = (Path(unzipped) / "resources" / "pythonfmu").is_dir()
+
+    def __enter__(self):
+        if self.embeds_pythonfmu and "pythonfmu" not in sys.modules:
+            try:
+                importlib.import_module("pythonfmu")
+            except ImportError:
+                pass  # then the FMU's own copy serves
+        self.before = list(sys.path)
+
+    def __exit__(self, *exc):
+        added = [p for p in sys.path if p not in self.before]
+        if added:
+            sys.path[:] = [p for p in sys.path if p not in added] + added
+        return False
+
+
 class FmuSlave(Slave):
     """An FMU instance through :class:`fmpy.fmi2.FMU2Slave`."""
 
@@ -321,7 +352,8 @@ class FmuSlave(Slave):
         self._callbacks = callbacks
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=cs.modelIdentifier, instanceName=name)
-        self._call("fmi2Instantiate", self.fmu.instantiate, callbacks=callbacks, loggingOn=True)
+        with _imports_kept_first(self.unzip_dir):
+            self._call("fmi2Instantiate", self.fmu.instantiate, callbacks=callbacks, loggingOn=True)
         _LIVE.add(self)
 
     def _call(self, call: str, fn, *args, **kwargs):

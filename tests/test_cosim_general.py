@@ -377,3 +377,39 @@ def test_fmus_left_alive_are_ended_at_exit(tmp_path):
     assert calls == ["free"] and slave not in backends._LIVE
     slave.terminate()  # a later terminate by the script is harmless
     assert calls == ["free"]
+
+
+def test_a_pythonfmu_fmu_does_not_replace_the_installed_pythonfmu(tmp_path):
+    """Run in a fresh interpreter: a pythonfmu FMU instantiated before any import of pythonfmu puts its
+    resources first on sys.path and embeds a copy of pythonfmu without binaries; the master keeps the
+    installed one and the path order, so FMUs built afterwards in the same process have binaries."""
+    import subprocess
+    import sys
+
+    script = (
+        "import sys\n"
+        "path = list(sys.path)\n"
+        "from railrough.orchestrator.backends import FmuSlave\n"
+        "assert 'pythonfmu' not in sys.modules\n"
+        f"s = FmuSlave('store', {str(built_fmus(SMALL_GRID) / 'RoughnessStore.fmu')!r}, {str(tmp_path / 'u')!r})\n"
+        "from pythonfmu import FmuBuilder\n"
+        "print(FmuBuilder.has_binary(), sys.path[:len(path)] == path)\n"
+        "from railrough.fmus.build import build_fmus\n"
+        f"build_fmus({str(tmp_path / 'built')!r}, 16, names=['VehicleCreepage'])\n"
+        "import zipfile\n"
+        f"print(any(n.startswith('binaries/') for n in zipfile.ZipFile({str(tmp_path / 'built' / 'VehicleCreepage.fmu')!r}).namelist()))\n"
+        "s.terminate()\n")
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.split() == ["True", "True", "True"]
+
+
+def test_a_build_with_a_pythonfmu_without_binaries_is_refused(tmp_path, monkeypatch):
+    from pythonfmu import FmuBuilder
+
+    from railrough.fmus.build import build_fmus
+
+    monkeypatch.setattr(FmuBuilder, "has_binary", staticmethod(lambda: False))
+    with pytest.raises(RuntimeError, match="holds no FMU binary for this platform.*railrough build-fmus"):
+        build_fmus(tmp_path, 16, names=["VehicleCreepage"])
+    assert not (tmp_path / "VehicleCreepage.fmu").exists()
