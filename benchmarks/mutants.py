@@ -131,6 +131,9 @@ MUTANTS = (
            ("tests/test_sweep.py",)),
     Mutant("FMUs left alive are not ended at exit", "orchestrator/backends.py",
            "        _LIVE.add(self)\n", "", ("tests/test_cosim_general.py",)),
+    Mutant("an FMU's embedded pythonfmu is left to replace the installed one", "orchestrator/backends.py",
+           '        if self.embeds_pythonfmu and "pythonfmu" not in sys.modules:',
+           '        if False:', ("tests/test_cosim_general.py",)),
     Mutant("the four wheels' comparison of Fig. 8 takes every harmonic", "orchestrator/paper/fig8.py",
            "    sel = k < K_MAX\n", "    sel = k < np.inf\n", ("tests/test_paper_growth_figures.py",)),
 )
