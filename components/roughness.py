@@ -62,6 +62,7 @@ by railbound vehicles (Fig. 2, limit spectrum of rail roughness).
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import math
 from dataclasses import dataclass
@@ -323,28 +324,40 @@ def band_levels(roughness: Any, length_m: float, bands: Sequence[int] | None = N
         The profile's :func:`harmonic_spectrum`, if the caller has it already.
     """
     spec = harmonic_spectrum(roughness, length_m) if spectrum is None else spectrum
+    harmonics = int(spec.n[-1]) if spec.n.size else 0
     if bands is None:
-        jb = band_of_harmonics([1, int(spec.n[-1])], length_m)
-        j = np.arange(jb[0], jb[1] + 1)
-    else:
-        j = np.asarray(bands, dtype=int)
-    jh = band_of_harmonics(spec.n, length_m)
-    order = np.argsort(j, kind="stable")
-    pos = np.minimum(np.searchsorted(j[order], jh), max(j.size - 1, 0))
-    inside = (j.size > 0) & (j[order][pos] == jh) if j.size else np.zeros(jh.size, dtype=bool)
-    band = order[pos[inside]]  # the position in ``bands`` of each harmonic's band
+        jb = band_of_harmonics([1, harmonics], length_m)
+        bands = range(jb[0], jb[1] + 1)
+    j, band, inside, count, nominal, centre = _band_plan(harmonics, float(length_m),
+                                                         tuple(int(b) for b in np.asarray(bands).ravel()))
     ms = np.bincount(band, weights=spec.mean_square_m2[inside], minlength=j.size)
-    count = np.bincount(band, minlength=j.size)
-    centre = band_centre(j)
     return BandLevels(
         j=j,
-        nominal_wavelength_cm=np.asarray(nominal_wavelength_cm(j), dtype=float).reshape(j.shape),
+        nominal_wavelength_cm=nominal,
         centre_wavenumber_1_m=centre,
         centre_wavelength_m=1.0 / centre,
         mean_square_m2=ms,
         harmonics=count,
         level_dB=_level(ms / R0_M**2),
     )
+
+
+@functools.lru_cache(maxsize=64)
+def _band_plan(harmonics: int, length_m: float, bands: tuple[int, ...]):
+    """Which band each harmonic ``n = 1 .. harmonics`` falls in: ``(j, band, inside, count, nominal,
+    centre)``, the same for every profile on the grid (read-only arrays, kept per grid and bands)."""
+    j = np.asarray(bands, dtype=int)
+    jh = band_of_harmonics(np.arange(1, harmonics + 1), length_m)
+    order = np.argsort(j, kind="stable")
+    pos = np.minimum(np.searchsorted(j[order], jh), max(j.size - 1, 0))
+    inside = (j[order][pos] == jh) if j.size else np.zeros(jh.size, dtype=bool)
+    band = order[pos[inside]]  # the position in ``bands`` of each harmonic's band
+    count = np.bincount(band, minlength=j.size)
+    nominal = np.asarray(nominal_wavelength_cm(j), dtype=float).reshape(j.shape)
+    out = (j, band, inside, count, nominal, band_centre(j))
+    for a in out:
+        a.flags.writeable = False
+    return out
 
 
 # ------------------------------------------------------------ ISO 3095 ----
