@@ -33,6 +33,7 @@ The 2D models use the longitudinal creepage only.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -393,12 +394,17 @@ def saturation_creepage(params, force) -> np.ndarray:
     out = np.full(F.shape, np.inf)
     on = F > 0.0
     if on.any():
-        el = elastic_from_params(params)
         # a grows as sqrt(F): one Hertz solution at the unit load per width scales to every force
-        a1, _ = hertz_line(1.0, 1.0 / params.wheel.radius_m, el.e_star)
-        a = float(a1) * np.sqrt(F[on] / params.contact.width_m)
+        a1 = _unit_half_length(params.wheel.radius_m, elastic_from_params(params).e_star)
+        a = a1 * np.sqrt(F[on] / params.contact.width_m)
         out[on] = params.contact.friction_coefficient * a / params.wheel.radius_m
     return out
+
+
+@functools.lru_cache(maxsize=16)
+def _unit_half_length(radius_m: float, e_star: float) -> float:
+    """Hertz half-length at 1 N/m of a wheel of ``radius_m`` on a flat rail (:func:`hertz_line`)."""
+    return float(hertz_line(1.0, 1.0 / radius_m, e_star)[0])
 
 
 def _checked_positive(name, value, unit):
