@@ -3,8 +3,8 @@
 Runs the same scenario with the ``fmu`` and the ``local`` backend in one
 process (FMUs prebuilt, so building is not timed; the one-off initialisation,
 including the factorisation of the track operator, is reported separately)
-and times one track solve plus one wear evaluation called directly on a
-rough profile, the work a Gauss-Seidel block cannot avoid (a mean over as
+and times one track solve plus one wear evaluation called directly on the
+runs' initial profile, the work a Gauss-Seidel block cannot avoid (a mean over as
 many evaluations as the run has blocks, the fastest of the repeats, as for
 the runs).  Prints the time
 per block of each and the ratios (goals: fmu/local <= 1.1, local/physics
@@ -25,18 +25,16 @@ from pathlib import Path
 
 
 def physics_block(grid_points: int, repeat: int) -> float:
-    """Mean time of one solve plus one wear evaluation on a rough profile (s), over ``repeat`` in a row:
-    a mean like the blocks' (whose run is also timed over many blocks)."""
-    import numpy as np
-
+    """Mean time of one solve plus one wear evaluation on the runs' initial profile (s), over ``repeat``
+    in a row: a mean like the blocks' (whose run is also timed over many blocks)."""
     from railrough.components.contact.wear import passage_wear
     from railrough.components.interaction import WheelTrackInteraction
     from railrough.components.parameters import load_parameters
+    from railrough.components.roughness import initial_roughness
 
     params = load_parameters(overrides=_numerics(grid_points))
     sim = WheelTrackInteraction(params)
-    x = np.arange(grid_points) / grid_points
-    r = 1e-7 * np.sin(2 * np.pi * 7 * x)
+    r = initial_roughness(**INITIAL, points=grid_points, length_m=params.sleeper.spacing_m)  # as the runs start
     t0 = time.perf_counter()
     for _ in range(repeat):
         force = sim.solve(r).force
@@ -70,6 +68,10 @@ def timed_calls(run_block) -> list[tuple[str, str, int, float, float]]:
     return sorted(((*k, *v) for k, v in stats.items()), key=lambda r: -r[4])
 
 
+#: The runs' initial profile (and the one the physics alone is timed on).
+INITIAL = {"kind": "random", "seed": 1, "level_offset_dB": -20.0}
+
+
 def _numerics(grid_points: int) -> dict:
     return {"numerics.grid_points": grid_points,
             "numerics.min_wavelength_m": max(0.005, 0.6 / ((grid_points - 1) // 2))}
@@ -92,7 +94,7 @@ def main(argv=None) -> int:
     numerics = _numerics(args.grid_points)
     doc = {"numerics": {k.split(".")[1]: v for k, v in numerics.items()},
            "run": {"passages": args.blocks * args.block, "block": args.block, "algorithm": args.algorithm,
-                   "initial": {"kind": "random", "seed": 1, "level_offset_dB": -20.0}}}
+                   "initial": INITIAL}}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         t0 = time.perf_counter()
