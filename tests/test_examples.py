@@ -42,3 +42,20 @@ def test_the_pad_speed_sweep_is_every_pad_at_every_speed(capsys):
     assert sweep.values["pad.stiffness_N_m"] == [0.7e8, 3.5e8, 1.2e9]
     assert sweep.values["operation.speed_m_s"] == [20.0, 40.0, 60.0, 80.0]
     assert f"railrough sweep examples/{path.name}" in (path.parent.parent / "README.md").read_text()
+
+
+@pytest.mark.parametrize("path", SWEEPS, ids=[p.name for p in SWEEPS])
+def test_a_sweep_file_validates_as_its_base_and_cases(path, capsys):
+    assert main(["validate", str(path)]) == 0
+    assert capsys.readouterr().out.startswith(f"{path}: valid sweep, ")
+
+
+def test_validate_names_the_bad_case_of_a_sweep(tmp_path, capsys):
+    bad = tmp_path / "bad_sweep.toml"
+    bad.write_text('[base.pad]\nstiffness_N_m = 1e20\n[sweep]\nmode = "grid"\n[sweep.keys]\n'
+                   '"operation.speed_m_s" = [20.0, 5000.0]\n')
+    assert main(["validate", str(bad)]) == 1
+    out = capsys.readouterr().out.splitlines()
+    assert len(out) == 2
+    assert out[0].startswith(f"{bad}: base") and "pad.stiffness_N_m = 1e+20: outside the allowed range" in out[0]
+    assert out[1].startswith(f"{bad}: case_001 (operation.speed_m_s = 5000.0): operation.speed_m_s = 5000.0")

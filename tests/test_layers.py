@@ -122,7 +122,7 @@ def test_the_scenario_check_is_pure_python():
     assert "numpy" not in loaded and "scipy" not in loaded
 
 
-@pytest.mark.parametrize("argv", [["--help"], ["--version"], ["validate", "examples/soft_pad.toml"],
+@pytest.mark.parametrize("argv", [["--help"], ["--version"], ["validate", "examples/soft_pad.toml"], ["validate", "examples/pad_speed_sweep.toml"],
                                   ["parameters"], ["sweep", "examples/pad_speed_sweep.toml", "--dry-run"]])
 def test_light_commands_load_no_physics(argv):
     loaded = _loaded_after(f"from railrough.orchestrator.cli import main\ntry:\n    main({argv!r})\n"
