@@ -274,6 +274,43 @@ def _check_fmu(name: str, fmu: str | Path, md, root: ET.Element) -> None:
             f"(fmus.*); rebuild it with `railrough build-fmus` (railrough {railrough.__version__})")
 
 
+#: Whether a pythonfmu FMU's binary was loaded in this process (see :func:`pythonfmu_loaded`).
+_PYTHONFMU_LOADED = False
+
+
+def pythonfmu_loaded() -> bool:
+    """True once a pythonfmu FMU has been instantiated in this process.
+
+    Its binary stays loaded until the process ends (C++ libraries with unique symbols are never
+    unloaded), and at exit its destructor ``finalizePythonInterpreter`` reads an object that the C++
+    static destructors freed just before (valgrind: an invalid read at ``_dl_fini``); now and then this
+    aborts a process whose work is complete with ``corrupted double-linked list`` (exit 134).  The
+    ``railrough`` command ends such a process past that teardown (:func:`exit_past_fmu_teardown`).
+    """
+    return _PYTHONFMU_LOADED
+
+
+def exit_past_fmu_teardown(code: int) -> None:
+    """End the process with ``code``; after a pythonfmu FMU ran, past the teardown of its binary.
+
+    The exit handlers (:mod:`atexit`) run and the standard streams are flushed, then
+    :func:`os._exit` ends the process before the C exit handlers and library destructors
+    (:func:`pythonfmu_loaded`).  Otherwise an ordinary ``sys.exit(code)``.
+    """
+    if not _PYTHONFMU_LOADED:
+        sys.exit(code)
+    import atexit
+    import os
+
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(code)
+
+
 class _imports_kept_first:
     """Keep this process's modules and their search order through an FMU's instantiation.
 
@@ -290,6 +327,8 @@ class _imports_kept_first:
         self.embeds_pythonfmu = (Path(unzipped) / "resources" / "pythonfmu").is_dir()
 
     def __enter__(self):
+        global _PYTHONFMU_LOADED
+        _PYTHONFMU_LOADED = _PYTHONFMU_LOADED or self.embeds_pythonfmu
         if self.embeds_pythonfmu and "pythonfmu" not in sys.modules:
             try:
                 importlib.import_module("pythonfmu")

@@ -75,5 +75,15 @@ def main(argv: list[str] | None = None) -> int:
         return 1
 
 
+def entry() -> None:
+    """The ``railrough`` command: :func:`main`, then the exit, past the teardown of pythonfmu binaries
+    if such an FMU ran (:func:`railrough.orchestrator.backends.exit_past_fmu_teardown`)."""
+    code = main()
+    backends = sys.modules.get("railrough.orchestrator.backends")
+    if backends is None:
+        sys.exit(code)
+    backends.exit_past_fmu_teardown(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -413,3 +413,34 @@ def test_a_build_with_a_pythonfmu_without_binaries_is_refused(tmp_path, monkeypa
     with pytest.raises(RuntimeError, match="holds no FMU binary for this platform.*railrough build-fmus"):
         build_fmus(tmp_path, 16, names=["VehicleCreepage"])
     assert not (tmp_path / "VehicleCreepage.fmu").exists()
+
+
+def test_the_command_ends_past_the_teardown_of_pythonfmu_binaries(tmp_path):
+    """pythonfmu binaries read freed memory in their exit destructor, which now and then aborted a
+    complete resumed run (exit 134, 'corrupted double-linked list'; valgrind: finalizePythonInterpreter
+    at _dl_fini).  After such an FMU has run, the command runs the exit handlers, flushes and ends with
+    os._exit; after a C FMU alone it exits normally."""
+    import subprocess
+    import sys
+
+    scen = tmp_path / "s.toml"
+    scen.write_text(small_scenario(seed=5, passages=20000))
+    script = (
+        "import atexit, os, sys\n"
+        "real = os._exit\n"
+        "os._exit = lambda code: (os.write(2, b'OS_EXIT %d\\n' % code), real(code))\n"
+        "atexit.register(lambda: print('exit handlers ran'))\n"
+        "from railrough.orchestrator import backends\n"
+        f"c = backends.FmuSlave('c', {str(cvehicle_fmu())!r}, {str(tmp_path / 'c')!r})\n"
+        "print('after a C FMU:', backends.pythonfmu_loaded())\n"
+        "c.terminate()\n"
+        "from railrough.orchestrator.cli import entry\n"
+        f"sys.argv = ['railrough', 'run', {str(scen)!r}, '--out', {str(tmp_path / 'run')!r}, '--fmus', "
+        f"{str(built_fmus(SMALL_GRID))!r}, '--no-plots']\n"
+        "entry()\n")
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = proc.stdout
+    assert out.startswith("after a C FMU: False\n")
+    assert json.loads(out[out.index("{"):out.rindex("}") + 1])["finished"] is True  # flushed whole
+    assert out.rstrip().endswith("exit handlers ran") and "OS_EXIT 0" in proc.stderr

@@ -34,7 +34,7 @@ def test_a_wheel_holds_one_top_level_package(tmp_path):
                      "railrough/orchestrator/cli.py", "railrough/orchestrator/paper/fig8.py"):
         assert required in names
     entry = zipfile.ZipFile(wheel).read(f"railrough-{railrough.__version__}.dist-info/entry_points.txt").decode()
-    assert "railrough = railrough.orchestrator.cli:main" in entry
+    assert "railrough = railrough.orchestrator.cli:entry" in entry
 
 
 def test_version_on_the_command_line(capsys):
