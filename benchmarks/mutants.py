@@ -134,6 +134,9 @@ MUTANTS = (
     Mutant("an FMU's embedded pythonfmu is left to replace the installed one", "orchestrator/backends.py",
            '        if self.embeds_pythonfmu and "pythonfmu" not in sys.modules:',
            '        if False:', ("tests/test_cosim_general.py",)),
+    Mutant("the command exits through the teardown of pythonfmu binaries", "orchestrator/backends.py",
+           "    if not _PYTHONFMU_LOADED:\n        sys.exit(code)\n", "    sys.exit(code)\n",
+           ("tests/test_cosim_general.py",)),
     Mutant("the four wheels' comparison of Fig. 8 takes every harmonic", "orchestrator/paper/fig8.py",
            "    sel = k < K_MAX\n", "    sel = k < np.inf\n", ("tests/test_paper_growth_figures.py",)),
 )
