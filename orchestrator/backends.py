@@ -28,6 +28,7 @@ import atexit
 import ctypes
 import importlib
 import json
+import os
 import re
 import sys
 import tempfile
@@ -299,9 +300,6 @@ def exit_past_fmu_teardown(code: int) -> None:
     """
     if not _PYTHONFMU_LOADED:
         sys.exit(code)
-    import atexit
-    import os
-
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:
