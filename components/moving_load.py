@@ -184,11 +184,8 @@ def _inverse_stiffness(model: TrackModel, gp, omega, m, sign=None) -> np.ndarray
     """
     loss = _loss(model, model.eta_rail, omega, sign)
     EI, kGA = model.EI * loss, model.kGA * loss
-    w2 = omega**2
-    a = EI * kGA
-    b = -w2 * (model.rhoI * kGA + model.rhoA * EI)
-    c = -model.rhoA * w2 * (kGA - model.rhoI * w2)
-    f = kGA - model.rhoI * w2
+    a, b, c = model.beam_numerator(EI, kGA, omega)
+    f = kGA - model.rhoI * omega**2
     shift = (2 * np.pi / model.spacing) * np.asarray(m, dtype=float)
     shift = np.broadcast_to(shift, (len(gp), shift.shape[-1]))
     out = np.empty(shift.shape, dtype=complex)
@@ -265,9 +262,7 @@ def _lattice_terms(model: TrackModel, omega, sign):
     f = _loss(model, model.eta_rail, omega, sign)
     EI, kGA = model.EI * f, model.kGA * f
     w2 = omega**2
-    a = EI * kGA
-    b = -w2 * (model.rhoI * kGA + model.rhoA * EI)
-    c = -model.rhoA * w2 * (kGA - model.rhoI * w2)
+    a, b, c = model.beam_numerator(EI, kGA, omega)
     disc = np.sqrt(b * b - 4 * a * c + 0j)
     qp, qm = -(b + disc) / 2, -(b - disc) / 2
     q = np.where(np.abs(qp) >= np.abs(qm), qp, qm)

@@ -137,6 +137,12 @@ class TrackModel:
         return self.EI * f, self.kGA * f
 
     # ------------------------------------------------- free Timoshenko beam
+    def beam_numerator(self, EI, kGA, omega):
+        """Coefficients ``(a, b, c)`` of the free beam's numerator ``a g^4 + b g^2 + c`` in
+        :meth:`beam_dynamic_stiffness`, for the moduli ``EI``, ``kGA`` (complex with loss); any dtype."""
+        w2 = omega**2
+        return EI * kGA, -w2 * (self.rhoI * kGA + self.rhoA * EI), -self.rhoA * w2 * (kGA - self.rhoI * w2)
+
     def beam_dynamic_stiffness(self, gamma, omega) -> np.ndarray:
         """Free-beam dynamic stiffness ``D(gamma, omega)`` (force per displacement).
 
@@ -146,10 +152,8 @@ class TrackModel:
         omega = np.asarray(omega, dtype=float)
         EI, kGA = self.beam_moduli(omega)
         g2 = np.asarray(gamma) ** 2
-        w2 = omega**2
-        num = EI * kGA * g2 * g2 - w2 * (self.rhoI * kGA + self.rhoA * EI) * g2 \
-            - self.rhoA * w2 * (kGA - self.rhoI * w2)
-        return num / (EI * g2 + kGA - self.rhoI * w2)
+        a, b, c = self.beam_numerator(EI, kGA, omega)
+        return (a * g2 * g2 + b * g2 + c) / (EI * g2 + kGA - self.rhoI * omega**2)
 
     def beam_poles(self, omega):
         """Partial fractions of the free beam: ``1/D = sum_j A_j / (gamma^2 - beta_j^2)``.
@@ -163,9 +167,7 @@ class TrackModel:
         omega = np.asarray(omega, dtype=float)
         EI, kGA = self.beam_moduli(omega)
         w2 = omega**2
-        a = EI * kGA
-        b = -w2 * (self.rhoI * kGA + self.rhoA * EI)
-        c = -self.rhoA * w2 * (kGA - self.rhoI * w2)
+        a, b, c = self.beam_numerator(EI, kGA, omega)
         disc = np.sqrt(b * b - 4 * a * c + 0j)
         # Stable quadratic roots: q = -(b + sgn * sqrt(disc)) / 2 with the larger |q|.
         qp = -(b + disc) / 2
