@@ -10,6 +10,18 @@ Fixtures: ``fmu_dir`` (the four FMUs of the small grid, one wheel),
 ``built_fmus`` (the FMUs of any structure, built once per process),
 ``small_scenario`` (a fast growth scenario on the small grid),
 ``cvehicle_fmu`` and ``fault_fmu`` (the vehicle FMUs in C).
+
+Generated input (hypothesis) is deterministic: the profile ``ci``, loaded
+unless another is named, derandomises every search and keeps no example
+database, so a run of the suite tries the same cases everywhere.  A longer
+random search, while working::
+
+    python -m pytest tests/fmu/test_bad_input.py --hypothesis-profile=explore
+
+draws new cases on every run, ten times as many (each test multiplies its
+count by ``settings.default.max_examples // 100``: 1 in ``ci``, 10 here), and
+keeps the failing ones in ``~/.cache/railrough/hypothesis`` to try first next
+time; a failure found so becomes an explicit ``@example`` of its test.
 """
 
 from __future__ import annotations
@@ -23,6 +35,14 @@ import tempfile
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+from hypothesis.database import DirectoryBasedExampleDatabase
+
+settings.register_profile("ci", derandomize=True, database=None, deadline=None, print_blob=True)
+settings.register_profile("explore", derandomize=False, deadline=None, max_examples=1000, print_blob=True,
+                          database=DirectoryBasedExampleDatabase(
+                              Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "railrough" / "hypothesis"))
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 HERE = Path(__file__).parent
 #: Points of the small grid of :func:`small_scenario` and :func:`fmu_dir` (harmonics to L/31).

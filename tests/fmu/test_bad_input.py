@@ -16,7 +16,9 @@ from railrough.components import roughness as rg
 from railrough.components.scenario import ScenarioError, load_scenario
 from railrough.components.traffic import Timetable, Vehicle
 
-CASES = {"scenario": 400, "profile": 250, "timetable": 250, "fmu_inputs": 120}
+#: ``--hypothesis-profile=explore`` (tests/conftest.py) multiplies them by ten.
+SCALE = settings.default.max_examples // 100
+CASES = {k: n * SCALE for k, n in {"scenario": 400, "profile": 250, "timetable": 250, "fmu_inputs": 120}.items()}
 
 #: Anything a TOML file can hold, and then some.
 ANY = st.one_of(st.none(), st.booleans(), st.integers(min_value=-10**20, max_value=10**20),

@@ -82,7 +82,7 @@ def test_declarations_are_consistent():
             assert d.default in d.choices
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300 * (settings.default.max_examples // 100), deadline=None)
 @given(st.sampled_from([d for d in table.ALL if d.kind in ("real", "integer")]),
        st.floats(allow_nan=True, allow_infinity=True, width=64))
 def test_a_number_is_accepted_exactly_inside_its_range(decl, x):

@@ -45,7 +45,7 @@ def test_grid_must_resolve_the_shortest_wavelength():
     assert any("numerics.grid_points = 100: must be at least 241" in p for p in problems)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40 * (settings.default.max_examples // 100), deadline=None)
 @given(st.sampled_from([("pad", "stiffness_N_m"), ("ballast", "stiffness_N_m"),
                         ("sleeper", "mass_kg"), ("wheel", "mass_kg"), ("rail", "area_m2"),
                         ("contact", "stiffness_N_m")]),

@@ -56,7 +56,7 @@ def test_bad_input_names_index_and_value():
         rg.integrate_block(np.zeros(N), np.zeros(N), -1.0)
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=30 * (settings.default.max_examples // 100), deadline=None)
 @given(seed=st.integers(0, 2**31 - 1), npts=st.integers(16, 700))
 def test_parseval_bands_sum_to_mean_square(seed, npts):
     r = np.random.default_rng(seed).normal(size=npts)
