@@ -31,13 +31,23 @@ from . import signal_table as _signals
 
 __all__ = [
     "Declaration", "PHYSICS", "RUN", "ALL", "PHYSICS_SECTIONS", "by_key", "section_of",
-    "default_document", "default_run", "default_toml", "reference_markdown",
+    "default_document", "default_run", "default_toml", "reference_markdown", "shown",
 ]
 
 #: Sources of the values.
 TABLE1 = "Table 1"
 NUMERICAL = "numerical setting"
 RAILROUGH = "railrough"
+
+
+def shown(text: Any) -> str:
+    """``text`` as typed where it prints on one line, else quoted with its escapes (``'\\n'``).
+
+    Every name a user gives (a key, a path, a file) goes through this into a
+    message, so that each message is one line however the name was typed.
+    """
+    text = str(text)
+    return text if text.isprintable() else repr(text)
 
 
 def _interval(text: str) -> tuple[float, float, bool, bool]:
@@ -205,11 +215,12 @@ def _check_components(label: str, value: Any) -> list[str]:
         return [f"{label} = {value!r}: expected tables [{label}.NAME]"]
     problems = []
     for name, entry in value.items():
-        where = f"{label}.{name}"
+        where = shown(f"{label}.{name}")
         if not isinstance(entry, dict):
             problems.append(f"[{where}] must be a table, got {type(entry).__name__}")
             continue
-        problems += [f"unknown key {where}.{k}; known: fmu, parameters" for k in entry if k not in ("fmu", "parameters")]
+        problems += [f"unknown key {shown(f'{label}.{name}.{k}')}; known: fmu, parameters" for k in entry
+                     if k not in ("fmu", "parameters")]
         if not isinstance(entry.get("fmu"), str) or not entry.get("fmu"):
             problems.append(f"{where}.fmu: expected the path of an FMU file")
         params = entry.get("parameters", {})
@@ -218,7 +229,7 @@ def _check_components(label: str, value: Any) -> list[str]:
             continue
         for k, v in params.items():
             if isinstance(v, float) and not math.isfinite(v) or not isinstance(v, (bool, int, float, str)):
-                problems.append(f"{where}.parameters.{k} = {v!r}: expected a finite number, a boolean or a text")
+                problems.append(f"{shown(f'{label}.{name}.parameters.{k}')} = {v!r}: expected a finite number, a boolean or a text")
     return problems
 
 
@@ -233,7 +244,8 @@ def _check_mix(label: str, value: Any) -> list[str]:
         for key in vehicle:
             if key not in MIX_FIELDS and key not in ("share", "name"):
                 hint = f" (now {RENAMED_MIX[key]})" if key in RENAMED_MIX else ""
-                problems.append(f"unknown key {where}.{key}{hint}; known: share, name, {', '.join(MIX_FIELDS)}")
+                problems.append(f"unknown key {shown(f'{where}.{key}')}{hint}; known: share, name, "
+                                f"{', '.join(MIX_FIELDS)}")
         if "share" not in vehicle:
             problems.append(f"{where}: missing share")
         else:

@@ -70,7 +70,7 @@ def validate(document: Mapping[str, Any]) -> list[str]:
     problems: list[str] = []
     for section in document:
         if section not in table.PHYSICS_SECTIONS:
-            problems.append(f"unknown section [{section}]; known: {', '.join(table.PHYSICS_SECTIONS)}")
+            problems.append(f"unknown section [{table.shown(section)}]; known: {', '.join(table.PHYSICS_SECTIONS)}")
     for section in table.PHYSICS_SECTIONS:
         decls = table.section_of(section, table.PHYSICS)
         values = document.get(section, {})
@@ -80,7 +80,7 @@ def validate(document: Mapping[str, Any]) -> list[str]:
         names = [d.name for d in decls]
         for key in values:
             if key not in names:
-                problems.append(f"unknown key {section}.{key}; known: {', '.join(names)}")
+                problems.append(f"unknown key {table.shown(f'{section}.{key}')}; known: {', '.join(names)}")
         for d in decls:
             if d.name not in values:
                 problems.append(f"missing key {d.key}")

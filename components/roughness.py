@@ -432,25 +432,15 @@ def profile_from_csv(path: str | Path, points: int, length_m: float) -> np.ndarr
     Raises
     ------
     ValueError
-        Naming the file and the line or value (:func:`railrough.components.tables.read_numeric_table`).
+        Naming the file and the line or value (:func:`railrough.components.tables.read_profile`, the
+        check the scenario check makes too).
     """
-    from .tables import read_numeric_table
+    from .tables import read_profile
 
-    data = read_numeric_table(path).data
-    if data.shape[1] not in (1, 2):
-        raise ValueError(f"{path}: {data.shape[1]} columns, expected 1 (roughness_m) or 2 (x_m, roughness_m)")
-    heights = data[:, -1]
-    if np.any(np.abs(heights) > MAX_HEIGHT_M):
-        i = int(np.argmax(np.abs(heights)))
-        raise ValueError(f"{path}: height {heights[i]!r} m outside the allowed range "
-                         f"[-{MAX_HEIGHT_M:g}, {MAX_HEIGHT_M:g}] m (heights in metres)")
+    data = read_profile(path, points, length_m).data
     if data.shape[1] == 1:
-        if data.shape[0] != points:
-            raise ValueError(f"{path}: {data.shape[0]} values, the grid has {points} points")
-        return remove_mean(heights)
+        return remove_mean(data[:, 0])
     x, r = data[:, 0], data[:, 1]
-    if np.any(x < 0.0) or np.any(x >= length_m) or np.any(np.diff(x) <= 0.0):
-        raise ValueError(f"{path}: positions must increase strictly inside [0, {length_m}) m")
     xg = grid(points, length_m)
     out = np.interp(xg, x, r, period=length_m)
     return remove_mean(out)

@@ -54,7 +54,7 @@ class ScenarioError(ParameterError):
 
     def __str__(self) -> str:
         text = "; ".join(self.problems)
-        return f"{self.source}: {text}" if self.source else text
+        return f"{table.shown(self.source)}: {text}" if self.source else text
 
 
 def read_scenario(path: str | Path) -> dict[str, Any]:
@@ -190,12 +190,12 @@ def _check_tables(doc: Mapping[str, Any], prefix: str) -> list[str]:
         dotted = f"{prefix}.{key}"
         if key not in known:
             hint = f" (now {table.RENAMED[dotted]})" if dotted in table.RENAMED else ""
-            problems.append(f"unknown key {dotted}{hint}; known: {', '.join(sorted(known))}")
+            problems.append(f"unknown key {table.shown(dotted)}{hint}; known: {', '.join(sorted(known))}")
         elif key in tables:
             if isinstance(value, Mapping):
                 problems += _check_tables(value, dotted)
             else:
-                problems.append(f"[{dotted}] must be a table, got {type(value).__name__}")
+                problems.append(f"[{table.shown(dotted)}] must be a table, got {type(value).__name__}")
     return problems
 
 
@@ -224,12 +224,13 @@ def check_run(run: Mapping[str, Any], base_dir: Path | None = None) -> list[str]
         if d.kind == "path" and isinstance(value, str) and value:
             path = _resolve(value, base_dir)
             if not path.is_file():
-                problems.append(f"{d.key} = {value!r}: no such file ({path})")
+                problems.append(f"{d.key} = {value!r}: no such file ({table.shown(path)})")
         if d.kind == "components" and not d.check(value):
             for name, entry in value.items():
                 path = _resolve(entry["fmu"], base_dir)
                 if not path.is_file():
-                    problems.append(f"{d.key}.{name}.fmu = {entry['fmu']!r}: no such file ({path})")
+                    problems.append(f"{table.shown(f'{d.key}.{name}')}.fmu = {entry['fmu']!r}: no such file "
+                                    f"({table.shown(path)})")
     if problems:
         return problems
     if values["run.checkpoint_every"] == 0 and values["run.checkpoint_seconds"] == 0:
@@ -254,6 +255,28 @@ def _mix_wheels(mix: list[dict[str, Any]], wheels: int) -> list[str]:
         for key, value in vehicle.items():
             if isinstance(value, list) and len(value) != wheels:
                 problems.append(f"run.traffic.mix[{i}].{key}: {len(value)} values for {wheels} wheel(s)")
+    return problems
+
+
+def _file_problems(physics: Mapping[str, Any], run: Mapping[str, Any], base_dir: Path) -> list[str]:
+    """What is wrong inside the files the scenario names (a valid one's): the profile against the grid, the
+    timetable against the wheels and the ranges (:mod:`.tables`, the readers of the FMUs)."""
+    from .tables import TableError, read_profile, read_timetable
+
+    checks = []
+    if run["initial"]["kind"] == "csv":
+        points, spacing = physics["numerics"]["grid_points"], physics["sleeper"]["spacing_m"]
+        checks.append(("run.initial.file", lambda p: read_profile(p, points, spacing)))
+    if run["traffic"]["timetable"]:
+        wheels = len(physics["operation"]["wheel_offsets_m"])
+        checks.append(("run.traffic.timetable", lambda p: read_timetable(p, wheels)))
+    problems = []
+    for key, read in checks:
+        node, name = _locate(dict(run), key)
+        try:
+            read(_resolve(node[name], base_dir))
+        except TableError as exc:
+            problems.append(f"{key} = {node[name]!r}: {exc.problem}")
     return problems
 
 
@@ -297,7 +320,7 @@ def load_scenario(source: str | Path | Mapping[str, Any] | None = None,
         given = apply_dotted(given, overrides)
     base = Path(base_dir) if base_dir is not None else Path.cwd()
     known = table.PHYSICS_SECTIONS + ("run",)
-    problems = [f"unknown section [{s}]; known: {', '.join(known)}" for s in given if s not in known]
+    problems = [f"unknown section [{table.shown(s)}]; known: {', '.join(known)}" for s in given if s not in known]
     problems += [f"[{s}] must be a table, got {type(v).__name__}" for s, v in given.items()
                  if s in known and not isinstance(v, Mapping)]
     usable = {s: v for s, v in given.items() if s in known and isinstance(v, Mapping)}
@@ -306,6 +329,7 @@ def load_scenario(source: str | Path | Mapping[str, Any] | None = None,
     problems += validate(physics) + check_run(run, base)
     if not problems:
         problems += _mix_wheels(run["traffic"]["mix"], len(physics["operation"]["wheel_offsets_m"]))
+        problems += _file_problems(physics, run, base)
     if problems:
         raise ScenarioError(problems, path)
     for d in table.RUN:
@@ -379,13 +403,23 @@ def physics_warnings(physics: Mapping[str, Any], run: Mapping[str, Any]) -> list
         out.append(f"speed {fast:g} m/s is {fast / c_cr:.0%} of the track's critical speed, about {c_cr:.0f} m/s "
                    "(rail on its smeared supports): the response to moving loads rises steeply there and the "
                    "harmonic balance of a linear contact may not hold; lower the speed or stiffen the supports")
-    xi = abs(physics["contact"]["creepage_long"])
-    if xi >= est["saturation_creepage"]:
-        out.append(f"contact.creepage_long = {physics['contact']['creepage_long']!r}: beyond saturation (the whole "
-                   f"patch slides from |xi| = {est['saturation_creepage']:.2g} at the static load, Carter): the "
-                   "wear then follows the sliding, not the stick-slip pattern of the patch; lower the creepage "
-                   "or raise contact.friction_coefficient if the contact does not slide in reality")
-    return out
+    found = saturation_warning(physics, physics["contact"]["creepage_long"])
+    return out + ([found] if found else [])
+
+
+def saturation_warning(physics: Mapping[str, Any], creepage: float, normal_force: float | None = None,
+                       label: str = "contact.creepage_long") -> str | None:
+    """What to change when the longitudinal ``creepage`` (named ``label``) is beyond saturation at
+    ``normal_force`` (default the static load), or None."""
+    if normal_force is not None:
+        physics = {**physics, "wheel": {**physics["wheel"], "static_load_N": float(normal_force)}}
+    saturation = contact_estimates(physics)["saturation_creepage"]
+    if abs(creepage) < saturation:
+        return None
+    load = "the static load" if normal_force is None else f"{normal_force:g} N"
+    return (f"{label} = {creepage!r}: beyond saturation (the whole patch slides from |xi| = {saturation:.2g} at "
+            f"{load}, Carter): the wear then follows the sliding, not the stick-slip pattern of the patch; lower "
+            "the creepage or raise contact.friction_coefficient if the contact does not slide in reality")
 
 
 # -------------------------------------------------------------- FMU names ----

@@ -144,37 +144,23 @@ class Timetable:
         ValueError
             Naming the file and the row or column that is wrong.
         """
-        from .tables import read_numeric_table
+        from .tables import TableError, read_timetable
 
         path = Path(path)
-        table_ = read_numeric_table(path, header=True)
-        header, data = table_.header, table_.data
-        if header[0] != "passages":
-            raise ValueError(f"{path}: the first column must be 'passages', not {header[0]!r}")
         wheels = base.static_load_N.size
+        checked = read_timetable(path, wheels)
+        header, data = checked.header, checked.data
         col = {h: i for i, h in enumerate(header)}
-        known = {"passages"} | {n for n, (_, pw) in FIELDS.items() if not pw} | {
-            f"{n}[{w}]" for n, (_, pw) in FIELDS.items() if pw for w in range(1, wheels + 1)}
-        unknown = [h for h in header if h not in known]
-        if unknown:
-            raise ValueError(f"{path}: unknown column(s) {', '.join(unknown)} for {wheels} wheel(s); "
-                             f"known: {', '.join(sorted(known))}")
         columns = {}
         for name, (_, per_wheel) in FIELDS.items():
-            if per_wheel:
-                names = [f"{name}[{w}]" for w in range(1, wheels + 1)]
-                present = [n in col for n in names]
-                if any(present) and not all(present):
-                    missing = [n for n, p in zip(names, present) if not p]
-                    raise ValueError(f"{path}: columns {', '.join(missing)} missing (give every wheel or none)")
-                if all(present):
-                    columns[name] = np.column_stack([data[:, col[n]] for n in names])
-            elif name in col:
-                columns[name] = data[:, col[name]]
+            names = [f"{name}[{w}]" for w in range(1, wheels + 1)] if per_wheel else [name]
+            if names[0] in col:
+                columns[name] = (np.column_stack([data[:, col[n]] for n in names]) if per_wheel
+                                 else data[:, col[name]])
         try:
             return cls(data[:, 0], columns, base, interpolation)
         except ValueError as exc:
-            raise ValueError(f"{path}: {exc}") from None
+            raise TableError(path, str(exc)) from None
 
     def at(self, passages: float) -> Vehicle:
         """The vehicle of the block starting at passage count ``passages``."""

@@ -108,7 +108,8 @@ def replace(system: RailroughSystem, components: dict[str, dict[str, Any]]) -> N
     names = [c.name for c in system.components]
     unknown = [name for name in components if name not in names]
     if unknown:
-        raise ScenarioError([f"run.components.{name}: no such component; the system has {', '.join(names)}"
+        raise ScenarioError([f"{table.shown(f'run.components.{name}')}: no such component; the system has "
+                             f"{', '.join(names)}"
                              for name in unknown])
     for name, entry in components.items():
         comp = system.component(name)

@@ -215,7 +215,7 @@ def _canonical(value: Any) -> str:
 
 
 def _known(section: str, doc: Mapping[str, Any], allowed: tuple[str, ...]) -> list[str]:
-    return [f"unknown key {section}{k}; known: {', '.join(allowed)}" for k in doc if k not in allowed]
+    return [f"unknown key {table.shown(section + k)}; known: {', '.join(allowed)}" for k in doc if k not in allowed]
 
 
 def _choice(sweep: Mapping[str, Any], key: str, allowed: tuple[str, ...], default: str) -> tuple[str, list[str]]:

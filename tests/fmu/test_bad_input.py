@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from railrough.components import parameter_table as table
@@ -39,6 +39,9 @@ def _nested(key: str, value):
 
 @settings(max_examples=CASES["scenario"], deadline=None)
 @given(st.dictionaries(st.sampled_from([d.key for d in table.ALL]), ANY, min_size=1, max_size=4))
+@example({"run.traffic.timetable": "\n"})  # found by a random search: the path printed raw, over two lines
+@example({"run.components": {"\n": 0}})  # found so too: a table key printed raw
+@example({"operation.speed_m_s": 1.3e-4})  # found so too: accepted, then 2 minutes in the quadrature
 def test_a_generated_scenario_is_valid_or_refused_naming_each_bad_key(given_values):
     from railrough.components.scenario import merge
 
@@ -70,7 +73,7 @@ CSV_ROW = st.lists(st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(
 @settings(max_examples=CASES["profile"], deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.lists(CSV_ROW, max_size=12), st.booleans())
 def test_a_profile_file_gives_a_finite_profile_or_an_error_naming_the_file(tmp_path, rows, binary):
-    path = tmp_path / "p.csv"
+    path = tmp_path / "p\n.csv"  # a name that does not print on one line is quoted
     if binary:
         path.write_bytes(b"\xff\xfe\x00" + "\n".join(rows).encode("utf-8", "replace"))
     else:
@@ -78,7 +81,7 @@ def test_a_profile_file_gives_a_finite_profile_or_an_error_naming_the_file(tmp_p
     try:
         r = rg.profile_from_csv(path, 8, 0.6)
     except ValueError as exc:
-        assert str(exc).startswith(str(path)) and "\n" not in str(exc)
+        assert str(exc).startswith(repr(str(path))) and "\n" not in str(exc)
         return
     assert r.shape == (8,) and np.all(np.isfinite(r)) and np.max(np.abs(r)) <= 2 * rg.MAX_HEIGHT_M
 

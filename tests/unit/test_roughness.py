@@ -222,5 +222,5 @@ def test_csv_profiles(tmp_path):
     # linear interpolation error (h k)^2/8 * amplitude, h = 3 mm, k = 31.4 rad/m
     np.testing.assert_allclose(got, r - r.mean(), atol=1.2e-9)
     assert np.array_equal(rg.initial_roughness("smooth", N, L), np.zeros(N))
-    with pytest.raises(ValueError, match="600 values, the grid has 599"):
+    with pytest.raises(ValueError, match="600 heights, the grid has 599 points"):
         rg.profile_from_csv(one, 599, L)

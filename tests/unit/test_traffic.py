@@ -33,11 +33,11 @@ def test_timetable_previous_and_linear(tmp_path):
 
 
 @pytest.mark.parametrize("text, needle", [
-    ("passages,speed_m_s\n0,40\n10,400\n", "row 2 (passages 10): speed_m_s = 400.0"),
+    ("passages,speed_m_s\n0,40\n10,400\n", "line 3, column 2: speed_m_s = 400.0: outside the allowed range"),
     ("passages,creepage_long[1]\n0,0.001\n", "creepage_long[2] missing"),
     ("passages,speed\n0,40\n", "unknown column(s) speed"),
     ("time,speed_m_s\n0,40\n", "the first column must be 'passages'"),
-    ("passages,speed_m_s\n0,40\n0,30\n", "strictly increasing"),
+    ("passages,speed_m_s\n0,40\n0,30\n", "line 3, column 1: passages 0 does not increase"),
     ("passages,speed_m_s\n0,fast\n", "line 2"),
     ("passages,speed_m_s\n0,40,1\n", "line 2 has 3 values"),
 ])
