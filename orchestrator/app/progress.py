@@ -15,15 +15,27 @@ import threading
 import time
 from contextlib import contextmanager
 
-__all__ = ["phase"]
+__all__ = ["phase", "voice", "speak_as"]
 
 #: Seconds between refreshes of a phase line.
 REFRESH = 0.5
+_VOICE = "railrough"
+
+
+def speak_as(command: str | None) -> None:
+    """Every line of railrough's from now on begins ``railrough COMMAND:`` (the command line sets it)."""
+    global _VOICE
+    _VOICE = f"railrough {command}" if command else "railrough"
+
+
+def voice() -> str:
+    """How railrough's lines begin: ``railrough`` or ``railrough COMMAND`` (:func:`speak_as`)."""
+    return _VOICE
 
 
 @contextmanager
 def phase(label: str, quiet: bool = False, stream=None):
-    """Show ``railrough: <label> ... <s> s`` while the body runs (module notes)."""
+    """Show ``railrough COMMAND: <label> ... <s> s`` while the body runs (module notes)."""
     if quiet:
         yield
         return
@@ -33,7 +45,7 @@ def phase(label: str, quiet: bool = False, stream=None):
     live = stream.isatty() if hasattr(stream, "isatty") else False
 
     def show(final: bool = False) -> None:
-        text = f"railrough: {label} ... {time.monotonic() - start:.0f} s"
+        text = f"{voice()}: {label} ... {time.monotonic() - start:.0f} s"
         if live:
             stream.write("\r" + text + ("\n" if final else ""))
         elif final:
@@ -45,7 +57,7 @@ def phase(label: str, quiet: bool = False, stream=None):
             show()
 
     if not live:
-        stream.write(f"railrough: {label} ...\n")
+        stream.write(f"{voice()}: {label} ...\n")
         stream.flush()
     thread = threading.Thread(target=refresh, name="railrough-progress", daemon=True)
     if live:

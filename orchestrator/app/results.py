@@ -54,7 +54,7 @@ from railrough.components import signal_table as signals
 from ..cosim.records import RecordLog
 from .style import EARLIER, LIMIT, PAGE, SINGLE, WIDE, pyplot, save_png, wavelength_axis
 
-__all__ = ["write_results", "write_netcdf", "write_csv", "write_plots", "write_report", "report_figure",
+__all__ = ["write_results", "final_figures", "write_netcdf", "write_csv", "write_plots", "write_report", "report_figure",
            "band_wavelengths_cm", "band_columns", "ROLES", "PLOTS"]
 
 #: The master's fields of every record (FMI time counts vehicle passages) -> (field, netCDF variable, unit,
@@ -151,6 +151,25 @@ def _max_exceedance(exceedance: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     some = known.any(axis=1)
     value = np.where(some, exceedance[np.arange(rows), k], np.nan)
     return value, np.where(some, k, -1)
+
+
+def final_figures(log: RecordLog, constants: dict[str, np.ndarray]) -> dict[str, float]:
+    """The last record's ``rms_m`` and its worst band, ``max_exceedance_dB`` (level minus the ISO 3095 limit)
+    at ``max_exceedance_band_cm``; NaN where the run records none."""
+    out = {"rms_m": np.nan, "max_exceedance_dB": np.nan, "max_exceedance_band_cm": np.nan}
+    if not log.count:
+        return out
+    last = log.rows(log.count - 1, log.count)
+    if "rms" in log.fields:
+        out["rms_m"] = float(log.field(last, "rms")[0, 0])
+    limit = _limit(log, constants)
+    if limit is not None:
+        worst, where = _max_exceedance(log.field(last, "band_level") - limit)
+        cm = band_wavelengths_cm(constants, limit.size)
+        if where[0] >= 0:
+            out["max_exceedance_dB"] = float(worst[0])
+            out["max_exceedance_band_cm"] = float(cm[where[0]]) if cm is not None else np.nan
+    return out
 
 
 def write_netcdf(path: Path, log: RecordLog, constants: dict[str, np.ndarray], parameters: dict[str, Any],

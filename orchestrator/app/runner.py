@@ -30,16 +30,18 @@ from ..cosim.checkpoints import Checkpointer
 from ..cosim.guards import RunError, Watchdog
 from ..cosim.master import Master
 from ..cosim.slaves import Slave, SlaveError
+from ..cosim.ssp import is_ssp
 from .fmu_build import build_fmus, fmus_for
-from .guards import folder_lock, output_folder, stop_signals
+from .guards import folder_lock, output_folder, remove_partial, stop_signals
 from .limits import Limits
-from .progress import phase
-from .results import PLOTS, write_results
+from .progress import phase, voice
+from .results import PLOTS, final_figures, write_results
+from .scenarios import shown
 from .scenario_system import system_from_scenario
 from .slaves import open_slaves
 from .system import RailroughSystem, observed_roles, read_system, run_settings, write_system
 
-__all__ = ["build_fmus", "load_system", "export_ssp", "master_for", "run", "resume", "RunResult", "RunError"]
+__all__ = ["build_fmus", "load_system", "attach_fmus", "export_ssp", "master_for", "run", "resume", "RunResult", "RunError"]
 
 
 class RunResult(dict):
@@ -57,24 +59,65 @@ def master_for(system: RailroughSystem, slaves: dict[str, Slave], directory: str
     return master
 
 
-def load_system(source: str | Path | None, work: Path, backend: str, fmu_dir: str | Path | None = None,
-                overrides: dict[str, Any] | None = None, quiet: bool = True) -> RailroughSystem:
-    """The system of a scenario TOML, an SSP archive, or the embedded default (None)."""
+def load_system(source: str | Path | None, work: Path | None, backend: str, fmu_dir: str | Path | None = None,
+                overrides: dict[str, Any] | None = None, quiet: bool = True, fmus: bool = True) -> RailroughSystem:
+    """The system of a scenario TOML, an SSP archive (extracted into ``work/ssp``), or the embedded default
+    (None); ``fmus``: find the FMUs of railrough's components (:func:`attach_fmus`)."""
     if source is not None and str(source).endswith(".ssp"):
         system = read_system(source, work / "ssp")
         system.run = run_settings(system.run, overrides)
         return system
     system = system_from_scenario(source, overrides=overrides)
+    if fmus:
+        attach_fmus(system, backend, fmu_dir, quiet)
+    return system
+
+
+def attach_fmus(system: RailroughSystem, backend: str, fmu_dir: str | Path | None = None, quiet: bool = True) -> None:
+    """Point railrough's components at their FMUs: those of ``fmu_dir``, else (backend ``fmu``) the cache's,
+    built there once per version and structure."""
     ours = [comp for comp in system.components if comp.model is not None]
     if ours and (backend == "fmu" or fmu_dir):
         if fmu_dir:
             directory = Path(fmu_dir).resolve()
+            _check_built_for(directory, [c.model for c in ours], system.structure, fmu_dir)
         else:
             with phase("the FMUs (built once per version and structure, then from the cache)", quiet):
                 directory = fmus_for(system.structure)
         for comp in ours:
             comp.fmu = str(directory / f"{comp.model}.fmu")
-    return system
+
+
+def _structure_text(grid_points: Any, offsets: Any) -> str:
+    offsets = [float(v) for v in offsets or [0.0]]
+    wheels = f"{len(offsets)} wheel{'s' if len(offsets) > 1 else ''}"
+    return f"{grid_points} grid points and {wheels}" + (
+        f" (offsets {', '.join(f'{v:g}' for v in offsets)} m)" if len(offsets) > 1 else "")
+
+
+def _check_built_for(directory: Path, models: list[str], structure: dict[str, Any], given: str | Path) -> None:
+    """Refuse, in one line, FMUs of ``directory`` (``--fmus``) that railrough built for another structure."""
+    from railrough.fmus.build_info import build_annotation, structure_of
+
+    from ..cosim.archives import Archive, ArchiveRefused
+
+    for model in models:
+        try:
+            with Archive(directory / f"{model}.fmu") as archive:
+                build = build_annotation(archive.read_xml("modelDescription.xml"))
+        except (OSError, KeyError, ArchiveRefused):
+            continue  # opening the FMU says what is wrong with it
+        built = structure_of(build) if build else {}
+        if not built:
+            continue
+        wanted = (int(structure["grid_points"]), [float(v) for v in structure["wheel_offsets"]])
+        have = (int(built.get("grid_points", 0)), [float(v) for v in built.get("wheel_offsets", [0.0])])
+        if have != wanted:
+            offsets = ",".join(f"{v:g}" for v in wanted[1])
+            raise RunError(f"--fmus {shown(str(given))}: {model}.fmu was built for {_structure_text(*have)}, the "
+                           f"scenario has {_structure_text(*wanted)}; rebuild them with: railrough build-fmus --out "
+                           f"{shown(str(given))} --grid-points {wanted[0]} --wheel-offsets {offsets} (or leave out "
+                           "--fmus: the FMUs of each structure are built once into the cache)")
 
 
 def _variables(slaves: dict[str, Any]) -> dict[str, dict[str, tuple[str, str]]]:
@@ -84,9 +127,13 @@ def _variables(slaves: dict[str, Any]) -> dict[str, dict[str, tuple[str, str]]]:
 
 def export_ssp(source: str | Path | None, out: str | Path, work: Path | None = None) -> Path:
     """Write the system of a scenario as an SSP archive with its FMUs and the files it names."""
-    out = output_folder(Path(out).expanduser().parent) / Path(out).name
+    given = out
+    out = output_folder(Path(out).expanduser().parent, given=given) / Path(out).name
     if out.is_dir():
-        raise RunError(f"{out}: a folder; give --out the file name of the SSP archive")
+        raise RunError(f"--out {shown(str(given))}: a folder; give --out the file name of the SSP archive")
+    if out.exists() and not is_ssp(out):
+        raise RunError(f"--out {shown(str(given))}: a file that is not an SSP archive; it is left as it is: give "
+                       "another name, or remove it first")
     work = Path(work).resolve() if work else out.parent / f".{out.stem}_build"
     work.mkdir(parents=True, exist_ok=True)
     try:
@@ -113,17 +160,21 @@ def _settings(master: Master, info: dict[str, Any], status: str) -> dict[str, An
 
 
 def _save(master: Master, out: Path, info: dict[str, Any], status: str, plots: bool, parameters: bool,
-          quiet: bool = True) -> str:
-    """Write the results of the blocks recorded so far; returns the path of results.nc."""
+          quiet: bool = True, result: dict[str, Any] | None = None) -> str:
+    """Write the results of the blocks recorded so far; returns the path of results.nc.  ``result`` gets the
+    files written (``files``) and the final state's figures (:func:`~.results.final_figures`)."""
     params = master.parameter_values() if parameters else {}
     with phase("writing the results", quiet or master.recorder.count < 1000):
-        write_results(out, master.recorder.log, master.recorder.constants, params, _settings(master, info, status),
-                      plots=plots and master.recorder.count > 1)
+        files = write_results(out, master.recorder.log, master.recorder.constants, params,
+                              _settings(master, info, status), plots=plots and master.recorder.count > 1)
+    if result is not None:
+        result["files"] = [str(f) for f in files]
+        result.update(final_figures(master.recorder.log, master.recorder.constants))
     return str(out / "results.nc")
 
 
 def _resume_hint(out: Path) -> str:
-    return f"continue with: railrough run --resume {out}"
+    return f"continue with: railrough run --resume {shown(str(out))}"
 
 
 def _execute(master: Master, out: Path, info: dict[str, Any], quiet: bool, max_blocks: int | None,
@@ -139,13 +190,13 @@ def _execute(master: Master, out: Path, info: dict[str, Any], quiet: bool, max_b
                   f"{master.config.step_timeout_s:g} s (run.step_timeout_s)"
                   + (f"; it logged: {'; '.join(said)}" if said else ""))
         path = _save(master, out, info, status, plots=False, parameters=False)
-        print(f"railrough: {status}; the {master.recorder.count - 1} blocks completed are in {path}; "
+        print(f"{voice()}: {status}; the {master.state.block} blocks completed are in {path}; "
               f"{_resume_hint(out)}", file=sys.stderr, flush=True)
 
     watchdog = Watchdog(master.config.step_timeout_s, timed_out)
     master.guard = watchdog.guard
     bar = tqdm(total=master.stop, initial=master.state.time, unit="passage", unit_scale=True,
-               disable=quiet, desc="railrough", leave=not quiet)
+               disable=quiet, desc=voice(), leave=not quiet)
     start = time.perf_counter()
     blocks_before = master.state.block
     failure = None
@@ -176,21 +227,22 @@ def _execute(master: Master, out: Path, info: dict[str, Any], quiet: bool, max_b
                                    "passages": master.state.time, "finished": master.finished(),
                                    "interrupted": interrupted})
     if master.finished():
-        result["results"] = _save(master, out, info, "finished", plots, parameters=True, quiet=quiet)
+        master.checkpoint_if_new()  # the end: a finished run continues from here to a larger total (--passages)
+        result["results"] = _save(master, out, info, "finished", plots, parameters=True, quiet=quiet, result=result)
     elif failure is not None:
         # A failed run keeps the blocks completed before the failure (status attribute).
         result["results"] = _save(master, out, info, f"failed after block {master.state.block}: {failure}",
-                                  plots, parameters=False)
+                                  plots, parameters=False, result=result)
         failure.partial = result
         raise failure
     elif interrupted:
         result["results"] = _save(master, out, info, f"interrupted after block {master.state.block} "
-                                  f"({interrupted}); {_resume_hint(out)}", plots, parameters=True)
+                                  f"({interrupted}); {_resume_hint(out)}", plots, parameters=True, result=result)
     return result
 
 
 def _notice(quiet: bool) -> Callable[[str], None] | None:
-    return None if quiet else (lambda message: print(f"railrough: {message}", file=sys.stderr))
+    return None if quiet else (lambda message: print(f"{voice()}: {message}", file=sys.stderr))
 
 
 def run(source: str | Path | None, out: str | Path, backend: str = "fmu", fmu_dir: str | Path | None = None,
@@ -210,9 +262,16 @@ def run(source: str | Path | None, out: str | Path, backend: str = "fmu", fmu_di
         The output folder cannot be used (a file, not writable, in use by another run).
     """
     t0 = time.perf_counter()
+    archive = source is not None and str(source).endswith(".ssp")
+    # A scenario is checked (its files too) before the output folder is touched, and both before any FMU is built.
+    # FMUs given (--fmus) are checked then too; those of the cache are built when the folder is held.
+    system = None if archive else load_system(source, None, backend, fmu_dir, overrides, quiet, fmus=bool(fmu_dir))
     out = output_folder(out)
-    with folder_lock(out), stop_signals() as stop:
-        system = load_system(source, out, backend, fmu_dir, overrides, quiet)
+    with folder_lock(out), stop_signals(_resume_hint(out), lambda: remove_partial(out)) as stop:
+        if archive:
+            system = load_system(source, out, backend, fmu_dir, overrides, quiet)
+        elif not fmu_dir:
+            attach_fmus(system, backend, None, quiet)
         if observe:
             system.observe = list(observe)
         for stale in ("checkpoints", "replay", "records.bin", "records.json", "results.nc", "summary.csv",
@@ -241,36 +300,65 @@ def run(source: str | Path | None, out: str | Path, backend: str = "fmu", fmu_di
 
 def _run_info(out: Path) -> dict[str, Any]:
     path = out / "run.json"
+    lead = f"--resume {shown(str(out))}"
     if not path.is_file():
-        raise RunError(f"{out}: holds no railrough run (no run.json); start one with railrough run --out {out}")
+        raise RunError(f"{lead}: holds no railrough run (no run.json); start one with railrough run --out "
+                       f"{shown(str(out))}")
     try:
         info = json.loads(path.read_text())
         if not isinstance(info, dict) or "backend" not in info or "system" not in info:
             raise ValueError("not a run description")
     except (OSError, ValueError) as exc:
-        raise RunError(f"{path}: not a readable run description ({exc})") from None
+        raise RunError(f"{lead}: run.json is not a readable run description ({exc})") from None
     if not (out / info["system"]).is_file():
-        raise RunError(f"{out}: the run's system {info['system']} is missing; start the run again")
+        raise RunError(f"{lead}: the run's system {info['system']} is missing; start the run again")
     return info
 
 
-def resume(out: str | Path, quiet: bool = False, max_blocks: int | None = None, plots: bool = True) -> RunResult:
-    """Continue an interrupted run in ``out`` from its latest checkpoint."""
+def resume(out: str | Path, quiet: bool = False, max_blocks: int | None = None, plots: bool = True,
+           passages: float | None = None) -> RunResult:
+    """Continue the run in ``out`` from its latest checkpoint (module notes of the command: ``--resume``).
+
+    ``passages``: a new total, more than the checkpoint's; a finished run (which checkpoints its end)
+    continues to it.  Without it a finished run is left as it is: the result says ``nothing_to_resume``.
+    A run without a checkpoint starts again from its beginning, and says so.
+
+    Raises
+    ------
+    RunError
+        ``out`` holds no run, or ``passages`` is not more than the passages of the checkpoint.
+    """
     t0 = time.perf_counter()
-    out = output_folder(out, create=False)
+    out = output_folder(out, create=False, option="--resume")
     info = _run_info(out)
-    with folder_lock(out), stop_signals() as stop:
+    with folder_lock(out), stop_signals(_resume_hint(out), lambda: remove_partial(out)) as stop:
+        latest = Checkpointer(out, 0).latest()
+        has = latest is not None and latest.exists()
+        at = Checkpointer.read(latest)[0] if has else {"time": 0.0, "block": 0}
+        if info.get("finished") and passages is None:
+            return RunResult(directory=str(out), finished=True, nothing_to_resume=True, blocks=info.get("blocks"),
+                             passages=info.get("passages"), results=str(out / "results.nc"))
+        if passages is not None and passages <= float(at["time"]):
+            raise RunError(f"--passages {passages:g}: not more than the {float(at['time']):g} passages of the run's "
+                           f"latest checkpoint (block {at['block']}) in {shown(str(out))}")
         system = read_system(out / info["system"], out / "ssp")
+        if passages is not None:
+            system.run = run_settings(system.run, {"passages": float(passages)})
         slaves = open_slaves(system, info["backend"], out)
         try:
-            latest = Checkpointer(out, 0).latest()
-            has = latest is not None and latest.exists()
+            if passages is not None:
+                write_system(system, out / info["system"], _variables(slaves))
             master = master_for(system, slaves, out, notice=_notice(quiet), fresh=not has)
         except Exception:
             for s in slaves.values():
                 s.terminate()
             raise
         try:
+            if not has:
+                master.say("no checkpoint in the run's folder: the run starts again from its beginning")
+            elif passages is not None:
+                master.say(f"continuing from block {at['block']} ({float(at['time']):g} passages) to "
+                           f"{float(passages):g} passages")
             with phase("initialising (parameters, track operators)", quiet):
                 master.initialise()
             if has:

@@ -12,10 +12,13 @@ from typing import Any
 
 from railrough.components import parameter_table as _table
 from railrough.components.parameters import MAX_WHEELS, ParameterError, structure_problems
-from railrough.components.scenario import Scenario, ScenarioError, dotted_keys, load_scenario, read_scenario
+from railrough.components.scenario import (Scenario, ScenarioError, dotted_keys, load_scenario, read_scenario,
+                                           saturation_warning)
 
 __all__ = ["MAX_WHEELS", "ParameterError", "Scenario", "ScenarioError", "dotted_keys", "load_scenario",
-           "read_scenario", "structure_problems", "reference", "choices", "default", "check"]
+           "read_scenario", "saturation_warning", "structure_problems", "reference", "choices", "default", "check", "shown"]
+
+shown = _table.shown
 
 
 def reference(toml: bool = False) -> str:

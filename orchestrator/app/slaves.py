@@ -23,6 +23,7 @@ from typing import Any
 from railrough.fmus import build_info, inprocess
 
 from ..cosim import fmu_slave
+from ..cosim.archives import ArchiveRefused
 from ..cosim.backends import open_fmu, register_backend
 from ..cosim.fmu_slave import FmuSlave
 from ..cosim.master import prepare_slaves
@@ -47,7 +48,12 @@ def open_local(component: Component, unzip_dir: str | Path | None = None,
     if component.fmu is None:
         model = component.model or component.name
         return InstanceSlave(component.name, inprocess.InProcessSlave(component.name, model, structure or {}))
-    build = railrough_build(component.fmu)
+    try:
+        build = railrough_build(component.fmu)
+    except ArchiveRefused:
+        raise
+    except Exception as exc:  # noqa: BLE001 - any unreadable archive is refused the same way (as the engine does)
+        raise FmuRefused(f"{component.name}: {component.fmu} is not a readable FMU: {exc}") from None
     if build is None:
         return open_fmu(component, unzip_dir)
     built = build_info.structure_of(build) or (structure or {})

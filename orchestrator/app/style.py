@@ -12,6 +12,7 @@ drawn with :data:`LIMIT`, an earlier state for comparison with
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 __all__ = ["STYLE", "SINGLE", "DOUBLE", "WIDE", "PAGE", "DPI", "LIMIT", "EARLIER", "ARROW", "pyplot", "save_png",
@@ -64,11 +65,14 @@ def pyplot():
 
 
 def save_png(fig, path: Path) -> Path:
-    """Lay out, write at :data:`DPI` and close ``fig``."""
+    """Lay out, write at :data:`DPI` (to a temporary name, then renamed) and close ``fig``."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
+    fig.savefig(tmp, dpi=DPI, format="png")
     pyplot().close(fig)
-    return Path(path)
+    os.replace(tmp, path)
+    return path
 
 
 def wavelength_axis(ax, wavelengths_cm) -> None:

@@ -93,6 +93,9 @@ WORKER_TIMEOUT_S = 60.0
 _QUANTITY = re.compile(r"(band_level|band_exceedance)@(\d+(?:\.\d*)?|\.\d+)cm")
 _CASE_FOLDER = re.compile(r"case_\d+")
 _SWEEP_FILES = ("sweep.json", "sweep.nc", "sweep.csv", "sweep.png")
+#: Warnings the processes of a local cluster do not print (PYTHONWARNINGS): the semaphores that workers stopped
+#: by Ctrl-C leave to multiprocessing's resource tracker.
+QUIET_WARNINGS = "ignore::UserWarning:multiprocessing.resource_tracker"
 
 
 class SweepError(ValueError):
@@ -680,9 +683,15 @@ class _Cluster:
                                  self.scheduler) from None
         else:
             self._environ = dict(os.environ)
+            # The processes the cluster starts (its workers, multiprocessing's resource tracker) keep their
+            # warnings of a stop by Ctrl-C to themselves: the sweep says what happened.
+            os.environ["PYTHONWARNINGS"] = ",".join(filter(None, [os.environ.get("PYTHONWARNINGS"), QUIET_WARNINGS]))
             try:
+                # No dashboard; the scheduler's own HTTP server (health, metrics) on any free port, so that a
+                # port taken by another cluster (8787) is no warning of dask's to the user.
                 self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                            dashboard_address=None, silence_logs=logging.ERROR)
+                                            dashboard_address=None, silence_logs=logging.ERROR,
+                                            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
                 self.client = Client(self.cluster, set_as_default=False)
             except BaseException:
                 if self.cluster is not None:

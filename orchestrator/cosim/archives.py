@@ -43,6 +43,8 @@ from xml.etree import ElementTree as ET
 import defusedxml.ElementTree
 from defusedxml import DefusedXmlException
 
+from .guards import _shown
+
 __all__ = ["ArchiveRefused", "Archive", "extract", "parse_xml", "MAX_ENTRIES", "MAX_BYTES", "MAX_RATIO",
            "RATIO_ABOVE", "MAX_XML_BYTES"]
 
@@ -61,10 +63,6 @@ _CHUNK = 1024 ** 2
 _LOCAL_HEADER = struct.Struct("<4s22xHH")
 _METHODS = (zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED, zipfile.ZIP_BZIP2, zipfile.ZIP_LZMA)
 _DAMAGE = (zipfile.BadZipFile, zlib.error, lzma.LZMAError, EOFError, OSError, NotImplementedError, RuntimeError)
-
-
-def _shown(text: str) -> str:
-    return text if text.isprintable() else repr(text)
 
 
 class ArchiveRefused(ValueError):

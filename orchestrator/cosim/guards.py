@@ -25,6 +25,7 @@
 
 from __future__ import annotations
 
+import errno
 import os
 import signal
 import sys
@@ -45,11 +46,27 @@ class RunError(RuntimeError):
     """A run that cannot start or go on; the message is one line naming the path or component."""
 
 
-def output_folder(path: str | Path, create: bool = True, option: str | None = None) -> Path:
+def _shown(text: str) -> str:
+    """A name as typed where it prints on one line, else quoted with its escapes (a message stays one line)."""
+    return text if text.isprintable() else repr(text)
+
+
+def _file_above(path: Path) -> Path | None:
+    """The nearest of ``path`` and its parents that exists and is not a folder, or None."""
+    for p in (path, *path.parents):
+        if p.exists():
+            return None if p.is_dir() else p
+    return None
+
+
+def output_folder(path: str | Path, create: bool = True, option: str | None = None,
+                  given: str | Path | None = None) -> Path:
     """The resolved output folder, created if ``create``, known to be writable.
 
-    ``option``: how the user gives the folder (e.g. ``--out``), named in the
-    message of a path that is a file.
+    ``option``: how the user gives the folder (e.g. ``--out``), and ``given``:
+    what the user gave when it is not the folder itself (the file an archive
+    is written to); every message starts with them as typed, ``--out
+    afile.txt: ...``, so that each command says the same of the same path.
 
     Raises
     ------
@@ -57,22 +74,29 @@ def output_folder(path: str | Path, create: bool = True, option: str | None = No
         If the path is a file, lies inside a file, cannot be created or cannot be written.
     """
     path = Path(path).expanduser()
-    shown = str(path)
+    lead = _shown(str(given if given is not None else path))
+    lead = f"{option} {lead}" if option else lead
+    inside = "" if given is None else f" {_shown(str(path))}"
+    blocker = _file_above(path)
+    if blocker == path and given is None:
+        raise RunError(f"{lead}: a file, not a folder")
+    if blocker is not None:
+        raise RunError(f"{lead}: {_shown(str(blocker))} is a file, not a folder")
     path = path.resolve()
-    if path.exists() and not path.is_dir():
-        raise RunError(f"{shown}: a file, not a folder" + (f"; give {option} a folder" if option else ""))
     if not path.exists():
         if not create:
-            raise RunError(f"{shown}: no such folder")
+            raise RunError(f"{lead}: no such folder")
         try:
             path.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
-            raise RunError(f"{shown}: cannot create the folder: {exc.strerror or exc}") from None
+            raise RunError(f"{lead}: cannot create the folder{inside}: {exc.strerror or exc}") from None
     try:
         with tempfile.TemporaryFile(dir=path):
             pass
     except OSError as exc:
-        raise RunError(f"{shown}: cannot write in the folder: {exc.strerror or exc}") from None
+        # An existing folder that answers "no such file" to a new file (/proc, /sys) takes no files at all.
+        reason = "it takes no new files" if exc.errno == errno.ENOENT else exc.strerror or str(exc)
+        raise RunError(f"{lead}: cannot write in the folder{inside}: {reason}") from None
     return path
 
 
@@ -118,20 +142,27 @@ class StopSignals:
     """Turn SIGINT and SIGTERM into a request to stop at the next block (module notes).
 
     ``message`` says what happens (default: a line on standard error), each line
-    beginning with ``prefix``.
+    beginning with ``prefix``.  A second signal first calls ``cleanup()`` (to
+    remove what it interrupted half written; its errors are ignored), then
+    says ``hint`` (how to continue) with its line.
     """
 
-    def __init__(self, message: Callable[[str], None] | None = None, prefix: str = "cosim"):
+    def __init__(self, message: Callable[[str], None] | None = None, prefix: str = "cosim", hint: str = "",
+                 cleanup: Callable[[], None] | None = None):
         self.requested: str | None = None
-        self.prefix = prefix
+        self.prefix, self.hint, self.cleanup = prefix, hint, cleanup
         self._message = message or (lambda text: print(text, file=sys.stderr, flush=True))
         self._previous: dict[int, object] = {}
 
     def _handle(self, signum, frame) -> None:
         name = signal.Signals(signum).name
         if self.requested is not None:
-            self._message(f"{self.prefix}: {name} again: stopping now")
-            os._exit(INTERRUPTED)
+            try:
+                if self.cleanup is not None:
+                    self.cleanup()
+            finally:
+                self._message(f"{self.prefix}: {name} again: stopping now" + (f"; {self.hint}" if self.hint else ""))
+                os._exit(INTERRUPTED)
         self.requested = name
         self._message(f"{self.prefix}: {name}: stopping after the current block (again to stop at once)")
 

@@ -28,7 +28,7 @@ from .archives import Archive
 from .guards import RunError
 from .system import Component, Connection, System
 
-__all__ = ["Ssp", "SspError", "write_ssp", "read_ssp", "file_members", "FILES"]
+__all__ = ["Ssp", "SspError", "write_ssp", "is_ssp", "read_ssp", "file_members", "FILES"]
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -112,6 +112,15 @@ def file_members(system: System) -> dict[str, tuple[Path, str]]:
                 local = Path(comp.parameters[name])
                 out[key] = (local, f"{FILES}/{comp.name}/{local.name}")
     return out
+
+
+def is_ssp(path: str | Path) -> bool:
+    """Whether ``path`` is a zip archive holding ``SystemStructure.ssd`` (what :func:`write_ssp` may replace)."""
+    try:
+        with zipfile.ZipFile(path) as zf:
+            return "SystemStructure.ssd" in zf.namelist()
+    except (OSError, zipfile.BadZipFile):
+        return False
 
 
 def write_ssp(system: System, path: str | Path, variables: dict[str, dict[str, tuple[str, str]]],

@@ -311,7 +311,7 @@ def test_the_cli_prints_a_refused_archive_as_one_line_and_exits_1(tmp_path, caps
     ssp, entry, _ = _craft("ssp", "dotdot", tmp_path, vehicle)
     assert main(["run", str(ssp), "--out", str(tmp_path / "o"), "--quiet", "--no-plots"]) == 1
     out = capsys.readouterr().out
-    assert out.count("\n") == 1 and out.startswith(f"archive refused: {ssp}: entry {entry!r} has a '..' part")
+    assert out.count("\n") == 1 and out.startswith(f"railrough run: archive refused: {ssp}: entry {entry!r} has a '..' part")
 
     # An FMU inside a well-formed SSP: refused when its component is opened.
     good = export_ssp(_scenario(small_scenario, tmp_path), tmp_path / "good.ssp")
@@ -323,7 +323,7 @@ def test_the_cli_prints_a_refused_archive_as_one_line_and_exits_1(tmp_path, caps
             dst.writestr(info.filename, data)
     assert main(["run", str(nested), "--out", str(tmp_path / "o2"), "--quiet", "--no-plots"]) == 1
     out = capsys.readouterr().out
-    assert out.count("\n") == 1 and out.startswith("archive refused: ") and "VehicleCreepage.fmu: entry " \
+    assert out.count("\n") == 1 and out.startswith("railrough run: archive refused: ") and "VehicleCreepage.fmu: entry " \
         f"{entry!r} is a symbolic link; refused" in out
     assert not (tmp_path / "o2" / "records.bin").exists()
 

@@ -52,8 +52,9 @@ def test_decay_rejects_an_invalid_scenario_in_one_line(tmp_path, capsys):
     scenario = tmp_path / "bad.toml"
     scenario.write_text("[pad]\nstiffness_N_m = -3.0\nloss_factor = 9.0\n")
     assert main(["decay", str(scenario), "--out", str(tmp_path / "o")]) == 1
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1
+    err = capsys.readouterr().out.strip()
+    assert len(err.splitlines()) == 2 and all(line.startswith(f"railrough decay: {scenario}: ")
+                                              for line in err.splitlines())
     assert str(scenario) in err and "pad.stiffness_N_m" in err and "pad.loss_factor" in err
     assert not (tmp_path / "o").exists()
 
@@ -61,7 +62,7 @@ def test_decay_rejects_an_invalid_scenario_in_one_line(tmp_path, capsys):
 def test_decay_names_a_missing_scenario(tmp_path, capsys):
     missing = tmp_path / "nowhere.toml"
     assert main(["decay", str(missing), "--out", str(tmp_path / "o")]) == 1
-    err = capsys.readouterr().err.strip()
+    err = capsys.readouterr().out.strip()
     assert len(err.splitlines()) == 1 and str(missing) in err
 
 
@@ -70,8 +71,8 @@ def test_decay_names_an_output_directory_it_cannot_write(tmp_path, capsys):
     blocker.write_text("")
     out = blocker / "sub"
     assert main(["decay", "--out", str(out)]) == 1
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and str(out) in err
+    err = capsys.readouterr().out.strip()
+    assert err.splitlines() == [f"railrough decay: --out {out}: {blocker} is a file, not a folder"]
 
 
 @pytest.mark.parametrize("argv", [["--points-per-band", "0"], ["--points-per-band", "x"], ["--bogus"],

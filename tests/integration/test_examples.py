@@ -47,7 +47,7 @@ def test_the_pad_speed_sweep_is_every_pad_at_every_speed(capsys):
 @pytest.mark.parametrize("path", SWEEPS, ids=[p.name for p in SWEEPS])
 def test_a_sweep_file_validates_as_its_base_and_cases(path, capsys):
     assert main(["validate", str(path)]) == 0
-    assert capsys.readouterr().out.startswith(f"{path}: valid sweep, ")
+    assert capsys.readouterr().out.startswith(f"railrough validate: {path}: valid sweep, ")
 
 
 def test_validate_names_the_bad_case_of_a_sweep(tmp_path, capsys):
@@ -57,5 +57,5 @@ def test_validate_names_the_bad_case_of_a_sweep(tmp_path, capsys):
     assert main(["validate", str(bad)]) == 1
     out = capsys.readouterr().out.splitlines()
     assert len(out) == 2
-    assert out[0].startswith(f"{bad}: base") and "pad.stiffness_N_m = 1e+20: outside the allowed range" in out[0]
-    assert out[1].startswith(f"{bad}: case_001 (operation.speed_m_s = 5000.0): operation.speed_m_s = 5000.0")
+    assert out[0].startswith(f"railrough validate: {bad}: base") and "pad.stiffness_N_m = 1e+20: outside the allowed range" in out[0]
+    assert out[1].startswith(f"railrough validate: {bad}: case_001 (operation.speed_m_s = 5000.0): operation.speed_m_s = 5000.0")

@@ -163,8 +163,8 @@ def test_fatal_stops_the_run_and_no_call_follows(fmu, reference, tmp_path, small
                "--backend", "local", "--quiet", "--no-plots")
     assert proc.returncode == 1, proc.stdout + proc.stderr
     lines = proc.stdout.splitlines()
-    assert lines == [f"run failed: {fault_message('fatal')}",
-                     f"the {DONE} blocks completed (20000 passages) are in {out / 'results.nc'}"]
+    assert lines == [f"railrough run: failed: {fault_message('fatal')}",
+                     f"railrough run: the {DONE} blocks completed (20,000 passages) are in {out / 'results.nc'}"]
     # FaultVehicle aborts on any call after fmi2Fatal (even fmi2FreeInstance): exit 1 shows there was none
     assert "after fmi2Fatal" not in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
     assert_kept_completed_blocks(out, reference, f"failed after block {DONE}: {fault_message('fatal')}")
@@ -180,7 +180,7 @@ def test_a_hanging_step_is_ended_by_the_step_timeout_and_resumes(fmu, reference,
     assert proc.returncode == 1, proc.stdout + proc.stderr
     status = (f"stopped: vehicle (fmi2DoStep) did not finish block {DONE + 1} within 2 s (run.step_timeout_s); "
               f"it logged: vehicle: injected fault: hang in fmi2DoStep at 20000 passages (fault.kind = 4)")
-    assert (f"railrough: {status}; the {DONE} blocks completed are in {out / 'results.nc'}; "
+    assert (f"railrough run: {status}; the {DONE} blocks completed are in {out / 'results.nc'}; "
             f"continue with: railrough run --resume {out}") in proc.stderr.splitlines()
     assert "Traceback" not in proc.stderr
     assert_kept_completed_blocks(out, reference, status)

@@ -144,28 +144,45 @@ def test_a_hanging_component_ends_the_run_keeping_the_completed_blocks(small_sce
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["run", "--out", "{file}/x", "--backend", "local"], "{file}/x: cannot create the folder"),
-    (["run", "--out", "{file}", "--backend", "local"], "{file}: a file, not a folder"),
-    (["run", "--resume", "{empty}"], "{empty}: holds no railrough run (no run.json)"),
-    (["validate", "{ssp}"], "{ssp}: an archive, not a scenario TOML file"),
-    (["paper", "fig1", "--out", "{file}/p"], "{file}/p: cannot create the folder"),
-    (["build-fmus", "--out", "{file}/f"], "{file}/f: cannot create the folder"),
-    (["export-ssp", "--out", "{file}/s.ssp"], "{file}: a file, not a folder"),
-    (["run", "{missing}"], "{missing}: cannot be read"),
-])
+    (["run", "--out", "{file}/x", "--backend", "local"], "railrough run: --out {file}/x: {file} is a file, not a folder"),
+    (["run", "--resume", "{empty}"], "railrough run: --resume {empty}: holds no railrough run (no run.json); start "
+                                     "one with railrough run --out {empty}"),
+    (["run", "--resume", "{file}"], "railrough run: --resume {file}: a file, not a folder"),
+    (["validate", "{ssp}"], "railrough validate: {ssp}: an archive, not a scenario TOML file (railrough run takes "
+                            "an .ssp)"),
+    (["paper", "fig1", "--out", "{file}/p"], "railrough paper: --out {file}/p: {file} is a file, not a folder"),
+    (["export-ssp", "--out", "{file}/s.ssp"], "railrough export-ssp: --out {file}/s.ssp: {file} is a file, not a "
+                                              "folder"),
+    (["export-ssp", "--out", "{file}"], "railrough export-ssp: --out {file}: a file that is not an SSP archive; it "
+                                        "is left as it is: give another name, or remove it first"),
+    (["run", "{missing}"], "railrough run: {missing}: cannot be read: No such file or directory"),
+] + [([*command, "--out", "{file}"], f"railrough {command[0]}: --out {{file}}: a file, not a folder")
+     for command in (["run", "--backend", "local"], ["paper", "fig1"], ["build-fmus"], ["decay"],
+                     ["study", "speed-spread"], ["sweep", "{sweep}"])])
 def test_bad_paths_get_one_line_naming_them(tmp_path, capsys, argv, message):
+    """Each says what the user typed, as typed, and the same of an --out that is a file, whatever the command."""
     from railrough.orchestrator.cli import main
 
     names = {"file": tmp_path / "afile", "empty": tmp_path / "empty", "ssp": tmp_path / "s.ssp",
-             "missing": tmp_path / "missing.toml"}
+             "missing": tmp_path / "missing.toml", "sweep": tmp_path / "sweep.toml"}
     names["file"].write_text("x")
     names["empty"].mkdir()
     names["ssp"].write_bytes(b"PK")
+    names["sweep"].write_text('[sweep.keys]\n"run.passages" = [1000.0]\n')
     argv = [a.format(**names) for a in argv]
     assert main(argv) == 1
     out, err = capsys.readouterr()
     lines = [line for line in (out + err).splitlines() if line.strip()]
-    assert len(lines) == 1 and message.format(**names) in lines[0], lines
+    assert lines == [message.format(**names)]
+    assert names["file"].read_text() == "x"
+
+
+def test_an_out_folder_that_takes_no_files_is_named_as_given(tmp_path, capsys):
+    from railrough.orchestrator.cli import main
+
+    assert main(["export-ssp", "--out", "/proc/x.ssp"]) == 1
+    assert capsys.readouterr().out == ("railrough export-ssp: --out /proc/x.ssp: cannot write in the folder /proc: "
+                                       "it takes no new files\n")
 
 
 def test_an_unwritable_folder_is_refused(tmp_path):

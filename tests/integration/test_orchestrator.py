@@ -217,7 +217,7 @@ def test_cli_default_run_local(tmp_path, capsys):
     from railrough.orchestrator.cli import main
 
     out = tmp_path / "default"
-    code = main(["run", "--backend", "local", "--passages", "20000", "--out", str(out), "--no-plots"])
+    code = main(["run", "--backend", "local", "--passages", "20000", "--out", str(out), "--no-plots", "--json"])
     assert code == 0
     summary = json.loads(capsys.readouterr().out)
     assert summary["finished"] and summary["blocks"] == 2
@@ -248,23 +248,24 @@ def test_failure_in_a_block_keeps_the_completed_blocks(tmp_path, capsys, monkeyp
     out = tmp_path / "o"
     code = main(["run", str(scen), "--backend", "local", "--out", str(out), "--quiet", "--no-plots"])
     text = capsys.readouterr().out
-    assert code == 1 and "run failed: contact" in text and "creepage_long[1] = 5.0" in text
+    assert code == 1 and "railrough run: failed: contact" in text and "creepage_long[1] = 5.0" in text
     with xr.open_dataset(out / "results.nc") as ds:
         assert ds.sizes["block"] == 3  # initial state and the two blocks before the failure
         assert "failed after block 2" in json.loads(ds.attrs["run_settings"])["status"]
 
 
-def test_a_bad_timetable_stops_the_run_before_the_first_block(tmp_path, capsys, scenario_text):
+def test_a_bad_timetable_stops_the_run_before_anything_is_built(tmp_path, capsys, scenario_text):
     from railrough.orchestrator.cli import main
 
     table = tmp_path / "timetable.csv"
     table.write_text("passages,creepage_long[1],creepage_lat[1],spin[1]\n0,0.001,0,0\n15000,5.0,0,0\n")
     scen = tmp_path / "s.toml"
     scen.write_text(scenario_text + f"\n[run.traffic]\ntimetable = {str(table)!r}\n")
-    code = main(["run", str(scen), "--backend", "local", "--out", str(tmp_path / "o"), "--quiet", "--no-plots"])
+    code = main(["run", str(scen), "--backend", "fmu", "--out", str(tmp_path / "o"), "--quiet", "--no-plots"])
     text = capsys.readouterr().out
-    assert code == 1 and "vehicle" in text and str(table) in text
-    assert "row 2 (passages 15000): creepage_long[1] = 5.0: outside the allowed range [-1, 1]" in text
+    assert code == 1 and text == (f"railrough run: {scen}: run.traffic.timetable = {str(table)!r}: line 3, column 2: "
+                                  "creepage_long[1] = 5.0: outside the allowed range [-1, 1]\n")
+    assert not (tmp_path / "o").exists()
 
 
 @pytest.mark.slow

@@ -128,7 +128,7 @@ def test_fmus_built_before_the_package_are_refused_with_the_fix(tmp_path, capsys
     scen.write_text(f"[numerics]\ngrid_points = {SMALL_GRID}\nmin_wavelength_m = {0.6 / 31!r}\n")
     assert main(["run", str(scen), "--fmus", str(old), "--out", str(tmp_path / "o"), "--quiet"]) == 1
     out = capsys.readouterr().out
-    assert "run refused:" in out and "rebuild it with `railrough build-fmus`" in out
+    assert "railrough run: refused:" in out and "rebuild it with `railrough build-fmus`" in out
 
 
 @pytest.mark.parametrize("name, output", [("RoughnessStore", "rms"), ("TrackDynamics", "force[1,1]"),

@@ -25,7 +25,7 @@ def bad(tmp_path):
 def test_validate_names_the_physics_and_the_run_problem(bad, capsys):
     assert main(["validate", str(bad)]) == 1
     out = capsys.readouterr().out.splitlines()
-    assert out == [f"{bad}: {m}" for m in MESSAGES]
+    assert out == [f"railrough validate: {bad}: {m}" for m in MESSAGES]
 
 
 def _cli(*args, cwd=None):
@@ -38,9 +38,9 @@ def test_run_stops_before_building_anything_with_the_same_messages(bad, tmp_path
     start = time.perf_counter()
     proc = _cli("run", str(bad), "--out", str(out), "--quiet")  # default backend: FMUs would be built
     assert proc.returncode == 1, proc.stdout + proc.stderr
-    assert proc.stdout.splitlines() == [f"{bad}: {m}" for m in MESSAGES]
+    assert proc.stdout.splitlines() == [f"railrough run: {bad}: {m}" for m in MESSAGES]
     assert "Traceback" not in proc.stderr
-    assert not (out / "fmus").exists() and not (out / "system.ssp").exists()
+    assert not out.exists()
     assert time.perf_counter() - start < 30
 
 
@@ -59,7 +59,7 @@ def test_validate_exit_codes_and_unreadable_files(tmp_path, capsys):
     good = tmp_path / "good.toml"
     good.write_text("[operation]\nspeed_m_s = 60.0\n[run]\npassages = 5000\n")
     assert main(["validate", str(good)]) == 0
-    assert capsys.readouterr().out == f"{good}: valid\n"
+    assert capsys.readouterr().out == f"railrough validate: {good}: valid\n"
     with pytest.raises(SystemExit) as usage:
         main(["validate"])
     assert usage.value.code == 2
@@ -71,7 +71,7 @@ def test_validate_exit_codes_and_unreadable_files(tmp_path, capsys):
             path.write_text(content)
         assert main(["validate", str(path)]) == 1
         line = capsys.readouterr().out.strip()
-        assert line.startswith(f"{path}: ") and needle in line and "\n" not in line
+        assert line.startswith(f"railrough validate: {path}: ") and needle in line and "\n" not in line
 
 
 def test_every_problem_of_every_section_at_once(tmp_path):
@@ -128,3 +128,66 @@ def test_flatten_and_unflatten_are_inverse():
                     "pad.loss_factor": 0.2}
     assert unflatten(flat, {"operation": {"speed_m_s": 0.0, "wheel_offsets_m": [0.0]},
                             "pad": {"loss_factor": 0.0}}) == doc
+
+
+#: Files a scenario names that validate checks to the line and column, with the message of each.
+FILES = {
+    "a cell that is not a number": ("timetable", "passages,speed_m_s\n0,40\n5000,abc\n",
+                                    "line 3, column 2: 'abc' is not a number"),
+    "a speed outside its range": ("timetable", "passages,speed_m_s\n0,40\n5000,400\n",
+                                  "line 3, column 2: speed_m_s = 400.0: outside the allowed range (0, 150]"),
+    "passages that do not increase": ("timetable", "passages,speed_m_s\n0,40\n0,30\n",
+                                      "line 3, column 1: passages 0 does not increase (the line before has 0)"),
+    "a column for a second wheel": ("timetable", "passages,creepage_long[2]\n0,0.001\n",
+                                    "unknown column(s) creepage_long[2] for 1 wheel(s); known: passages, speed_m_s, "
+                                    "static_load_N[1], creepage_long[1], creepage_lat[1], spin[1]"),
+    "heights of 2 mm": ("profile", "roughness_m\n" + "0.002\n" * 600,
+                        "line 2, column 1: height 0.002 m outside the allowed range [-0.001, 0.001] m "
+                        "(heights in metres)"),
+    "100 heights on a grid of 600": ("profile", "1e-6\n" * 100,
+                                     "100 heights, the grid has 600 points (numerics.grid_points): give one height "
+                                     "per grid point, or two columns x_m, roughness_m"),
+    "a position beyond the bay": ("profile", "x_m,roughness_m\n0,0\n0.3,1e-6\n0.7,0\n",
+                                  "line 4, column 1: position 0.7 m outside the bay [0, 0.6) m (sleeper.spacing_m)"),
+}
+
+
+@pytest.mark.parametrize("case", list(FILES))
+def test_validate_reads_the_files_a_scenario_names(case, tmp_path, capsys):
+    kind, text, message = FILES[case]
+    data = tmp_path / "data.csv"
+    data.write_text(text)
+    scenario = tmp_path / "s.toml"
+    scenario.write_text('[run.traffic]\ntimetable = "data.csv"\n' if kind == "timetable" else
+                        '[run.initial]\nkind = "csv"\nfile = "data.csv"\n')
+    key = "run.traffic.timetable" if kind == "timetable" else "run.initial.file"
+    assert main(["validate", str(scenario)]) == 1
+    assert capsys.readouterr().out == f"railrough validate: {scenario}: {key} = 'data.csv': {message}\n"
+
+
+def test_run_refuses_a_bad_file_before_any_fmu_is_built_or_folder_made(tmp_path, monkeypatch):
+    from railrough.orchestrator.app import fmu_build, runner
+
+    def no_build(*args, **kwargs):
+        raise AssertionError("an FMU was built")
+
+    monkeypatch.setattr(fmu_build, "fmus_for", no_build)
+    monkeypatch.setattr(runner, "fmus_for", no_build)
+    (tmp_path / "p.csv").write_text("0.002\n" * 600)
+    scenario = tmp_path / "s.toml"
+    scenario.write_text('[run.initial]\nkind = "csv"\nfile = "p.csv"\n')
+    with pytest.raises(ScenarioError, match=r"line 1, column 1: height 0\.002 m outside"):
+        runner.run(scenario, tmp_path / "out", backend="fmu", quiet=True)
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_name_that_does_not_print_on_one_line_is_quoted():
+    with pytest.raises(ScenarioError) as err:
+        load_scenario({"run": {"\n": 1}, "a\nb": {}})
+    assert err.value.problems[0].startswith("unknown section ['a\\nb']; known: rail,")
+    assert err.value.problems[1].startswith("unknown key 'run.\\n'; known: adaptive,")
+    with pytest.raises(ScenarioError) as err:
+        load_scenario({"run": {"traffic": {"timetable": "\n"}, "components": {"\t": 0}}})
+    assert err.value.problems[0] == "['run.components.\\t'] must be a table, got int"
+    assert err.value.problems[1].startswith("run.traffic.timetable = '\\n': no such file ('") and \
+        err.value.problems[1].endswith("\\n')")

@@ -1,8 +1,10 @@
 """``railrough sweep``: cases on dask.distributed, a failing case among them, the combined results, resume after SIGKILL.
 
-The cases are small (64 points, in-process slaves).  The measured profile of
-the base scenario has 64 values, so the case on 80 points passes the scenario
-check (the file exists) and fails when the store reads it, at run time.
+The cases are small (64 points, in-process slaves).  The first case runs the
+vehicle as an FMU from a file that is not one: it passes the scenario check
+(the file exists) and fails when the run opens it.  (A case on 80 points,
+whose measured profile has 64 heights, is refused by the scenario check
+before any run.)
 """
 
 import contextlib
@@ -41,7 +43,7 @@ file = "profile.csv"
 CASES = """
 base = "base.toml"
 [[case]]
-"numerics.grid_points" = 80
+"run.components.vehicle.fmu" = "broken.fmu"
 [[case]]
 "run.passages" = 5000
 [[case]]
@@ -76,6 +78,7 @@ def folder(tmp_path_factory):
     (d / "base.toml").write_text(BASE)
     (d / "base_fast.toml").write_text(BASE.replace("block = 500", "block = 10000"))
     (d / "cases.toml").write_text(CASES)
+    (d / "broken.fmu").write_text("not an FMU")
     (d / "grid.toml").write_text(GRID)
     return d
 
@@ -85,7 +88,8 @@ def cluster():
     from distributed import LocalCluster
 
     environ = dict(os.environ)  # the nannies set OMP_NUM_THREADS=1 and the like here: not for later tests
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c:
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                      scheduler_kwargs={"dashboard_address": "127.0.0.1:0"}) as c:
         yield c
     os.environ.clear()
     os.environ.update(environ)
@@ -111,7 +115,7 @@ def test_a_failing_case_is_reported_and_the_others_finish(reference, capsys):
         assert ds["case"].values.tolist() == ["case_000", "case_001", "case_002", "case_003"]
         assert ds["status"].values.tolist() == ["failed", "finished", "finished", "finished"]
         error = str(ds["error"].values[0])
-        assert "store" in error and "profile.csv: 64 values, the grid has 80 points" in error
+        assert "vehicle" in error and "broken.fmu is not a readable FMU" in error
         assert ds["error"].values[1:].tolist() == ["", "", ""]
         assert ds.attrs["failed_cases"] == 1 and ds.attrs["mode"] == "cases"
         for v in FINAL:
@@ -119,10 +123,10 @@ def test_a_failing_case_is_reported_and_the_others_finish(reference, capsys):
     assert "Traceback" in (out / "case_000" / "error.txt").read_text()
     assert not (out / "case_000" / "results.nc").exists()
     rows = (out / "sweep.csv").read_text().splitlines()
-    assert rows[0].split(",")[:8] == ["case", "numerics.grid_points", "run.passages", "contact.creepage_long",
-                                      "status", "passages", "rms_m", "max_exceedance_dB"]
-    assert rows[1].startswith("case_000,80,30000.0,0.001,failed,,,") and "the grid has 80 points" in rows[1]
-    assert rows[2].startswith("case_001,64,5000.0,0.001,finished,5000.0,")
+    assert rows[0].split(",")[:8] == ["case", "run.components.vehicle.fmu", "run.passages",
+                                      "contact.creepage_long", "status", "passages", "rms_m", "max_exceedance_dB"]
+    assert rows[1].startswith("case_000,broken.fmu,30000.0,0.001,failed,,,") and "not a readable FMU" in rows[1]
+    assert rows[2].startswith("case_001,null,5000.0,0.001,finished,5000.0,")
     assert (out / "sweep.png").stat().st_size > 10_000
 
 
@@ -144,7 +148,8 @@ def test_a_local_cluster_gives_the_environment_back(monkeypatch):
 def test_the_combined_netcdf_holds_every_case_as_its_own_results(reference):
     out, _ = reference
     with xr.open_dataset(out / "sweep.nc") as ds:
-        assert ds["numerics.grid_points"].values.tolist() == [80, 64, 64, 64]
+        # a key some cases do not set: its values as JSON (null: not set)
+        assert ds["run.components.vehicle.fmu"].values.tolist() == ['"broken.fmu"', "null", "null", "null"]
         assert ds["run.passages"].values.tolist() == [30000.0, 5000.0, 40000.0, 30000.0]
         assert ds["contact.creepage_long"].values.tolist() == [1e-3, 1e-3, 2e-3, 3e-3]
         assert ds["band"].dims == ("band",) and "wavelength_cm" in ds.coords
@@ -322,11 +327,24 @@ def test_cases_refused_by_the_scenario_check_are_listed_before_any_run(folder, t
     out = tmp_path / "out"
     assert main(["sweep", str(sweep), "--out", str(out)]) == 1
     lines = capsys.readouterr().out.splitlines()
-    assert [line.split(" (")[0] for line in lines] == [f"{sweep}: case_{i}" for i in ("001", "002", "003", "003")]
-    assert lines[0].startswith(f"{sweep}: case_001 (pad.stiffness_N_m = 350000000.0, operation.speed_m_s = 400.0): "
+    assert [line.split(" (")[0] for line in lines] == [f"railrough sweep: {sweep}: case_{i}"
+                                                       for i in ("001", "002", "003", "003")]
+    assert lines[0].startswith(f"railrough sweep: {sweep}: case_001 (pad.stiffness_N_m = 350000000.0, operation.speed_m_s = 400.0): "
                                "operation.speed_m_s = 400.0: outside the allowed range")
     assert "pad.stiffness_N_m = -1.0" in lines[1] and "pad.stiffness_N_m = -1.0: " in lines[2]
     assert "operation.speed_m_s = 400.0: " in lines[3]
+    assert not out.exists()
+
+
+def test_a_case_whose_file_does_not_fit_is_refused_before_any_run(folder, tmp_path, capsys):
+    sweep = folder / "bad_grid.toml"
+    sweep.write_text('base = "base.toml"\n[[case]]\n"numerics.grid_points" = 80\n[[case]]\n"run.passages" = 5000\n')
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep), "--out", str(out)]) == 1
+    assert capsys.readouterr().out.splitlines() == [
+        f"railrough sweep: {sweep}: case_000 (numerics.grid_points = 80): run.initial.file = "
+        f"{str(folder / 'profile.csv')!r}: 64 heights, the grid has 80 points (numerics.grid_points): give one "
+        "height per grid point, or two columns x_m, roughness_m"]
     assert not out.exists()
 
 
@@ -335,7 +353,7 @@ def test_a_problem_of_every_case_is_named_once_as_the_base(folder, tmp_path, cap
     sweep.write_text('[base.pad]\nloss_factor = -2.0\n[sweep.keys]\n"contact.creepage_long" = [1e-3, 2e-3]\n')
     assert main(["sweep", str(sweep), "--out", str(tmp_path / "o")]) == 1
     lines = capsys.readouterr().out.splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"{sweep}: base (inline): pad.loss_factor = -2.0")
+    assert len(lines) == 1 and lines[0].startswith(f"railrough sweep: {sweep}: base (inline): pad.loss_factor = -2.0")
 
 
 BAD = {
@@ -378,7 +396,7 @@ def test_a_bad_sweep_file_gets_one_line_naming_the_key(name, tmp_path, capsys):
     sweep.write_text(text)
     assert main(["sweep", str(sweep), "--out", str(tmp_path / "o")]) == 1
     lines = capsys.readouterr().out.splitlines()
-    assert len(lines) == 1 and lines[0].startswith(f"{sweep}: ") and message in lines[0], lines
+    assert len(lines) == 1 and lines[0].startswith(f"railrough sweep: {sweep}: ") and message in lines[0], lines
     assert not (tmp_path / "o").exists()
 
 
@@ -394,13 +412,14 @@ def test_an_unreachable_scheduler_is_one_line(folder, tmp_path, capsys, monkeypa
     monkeypatch.setattr("railrough.orchestrator.app.sweep.CONNECT_TIMEOUT_S", 1.0)
     code = main(["sweep", str(folder / "grid.toml"), "--out", str(tmp_path / "o"), "--scheduler", "tcp://127.0.0.1:9"])
     lines = capsys.readouterr().out.splitlines()
-    assert code == 1 and len(lines) == 1 and lines[0].startswith("tcp://127.0.0.1:9: cannot reach the scheduler")
+    assert code == 1 and len(lines) == 1 and lines[0].startswith("railrough sweep: tcp://127.0.0.1:9: cannot reach the scheduler")
 
 
 def test_dry_run_lists_the_cases_with_the_values_they_run(folder, tmp_path, capsys):
     assert main(["sweep", str(folder / "cases.toml"), "--out", str(tmp_path / "o"), "--dry-run"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines[0] == "case_000  numerics.grid_points = 80, run.passages = 30000.0, contact.creepage_long = 0.001"
+    assert lines[0] == ("case_000  run.components.vehicle.fmu = 'broken.fmu', run.passages = 30000.0, "
+                        "contact.creepage_long = 0.001")
     assert lines[-1] == "4 cases (cases), every one valid" and not (tmp_path / "o").exists()
 
 

@@ -41,17 +41,13 @@ def _offsets(text: str | None) -> tuple[list[float] | None, list[str]]:
 
 def run(args) -> int:
     from ...app.scenarios import MAX_WHEELS, ScenarioError, load_scenario, structure_problems
+    from ..main import say
 
     offsets, problems = _offsets(args.wheel_offsets)
     grid, wheels = args.grid_points, args.wheels
     if args.scenario is not None:
         overrides = {"numerics.grid_points": grid, "operation.wheel_offsets_m": offsets}
-        try:
-            sc = load_scenario(args.scenario, {k: v for k, v in overrides.items() if v is not None})
-        except ScenarioError as exc:
-            for problem in exc.problems:
-                print(f"{args.scenario}: {problem}")
-            return 1
+        sc = load_scenario(args.scenario, {k: v for k, v in overrides.items() if v is not None})  # said by cli.main
         grid, offsets = sc.physics["numerics"]["grid_points"], sc.physics["operation"]["wheel_offsets_m"]
     problems += structure_problems(grid, offsets)
     if wheels is not None and not 1 <= wheels <= MAX_WHEELS:
@@ -65,6 +61,6 @@ def run(args) -> int:
         problems.append(str(exc))
     if problems:
         for problem in problems:
-            print(f"build-fmus: {problem}")
+            say(problem)
         return 1
     return subprocess.run(build_command(args.out, grid, wheels, offsets)).returncode

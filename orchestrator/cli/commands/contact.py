@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import tomllib
 
 from ...app.contact import MODELS, option_problems
@@ -57,12 +58,14 @@ def _parse_overrides(items: list[str]) -> tuple[dict, list[str]]:
 
 
 def run(args) -> int:
-    from ...app.scenarios import ScenarioError, default, load_scenario
+    from ...app.scenarios import ScenarioError, default, load_scenario, saturation_warning
+    from ..main import say
 
     overrides, problems = _parse_overrides(args.set)
-    params = None
+    sc = params = None
     try:
-        params = load_scenario(None, overrides).parameters()
+        sc = load_scenario(None, overrides)
+        params = sc.parameters()
     except ScenarioError as exc:
         problems += exc.problems
     model = args.model or (params.contact.model if params else default("contact.model"))
@@ -70,15 +73,21 @@ def run(args) -> int:
                                                            "creepage_lat": args.creepage_lat, "spin": args.spin})
     if problems:
         for problem in problems:
-            print(problem)
+            say(problem)
         return 2
     from ...app.contact import steady_contact
 
+    if args.creepage_long is not None:
+        warning = saturation_warning(sc.physics, args.creepage_long, args.normal_force, "--creepage-long")
+    else:
+        warning = saturation_warning(sc.physics, sc.physics["contact"]["creepage_long"], args.normal_force)
+    if warning:
+        say(f"warning: {warning}", sys.stderr)
     try:
         result = steady_contact(params, args.normal_force, args.creepage_long, args.creepage_lat,
                                 args.spin, model=model)
     except ValueError as exc:
-        print(exc)
+        say(str(exc))
         return 2
     print(json.dumps({"model": model, **result}, indent=2))
     return 0

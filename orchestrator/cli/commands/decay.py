@@ -7,8 +7,6 @@ The figures per band (:mod:`railrough.orchestrator.app.decay`): writes
 from __future__ import annotations
 
 import argparse
-import sys
-from pathlib import Path
 
 EPILOG = """examples:
   railrough decay                                   the embedded default (the paper's Table 1)
@@ -50,43 +48,17 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _fail(message: str) -> int:
-    print(f"railrough decay: {message}", file=sys.stderr)
-    return 1
-
-
-def _prepare_out(out: Path) -> str | None:
-    """Create ``out``; a one-line reason if it cannot be created or written."""
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".decay-write-test"
-        probe.touch()
-        probe.unlink()
-    except OSError as exc:
-        return f"{out}: cannot write the output directory: {exc.strerror or exc}"
-    return None
-
-
 def run(args) -> int:
-    from ...app.scenarios import ScenarioError, load_scenario
+    from ...app.guards import output_folder
+    from ...app.scenarios import load_scenario
 
-    try:
-        params = load_scenario(args.scenario).parameters()
-    except ScenarioError as exc:
-        source = exc.source or args.scenario or "scenario"
-        return _fail(f"{source}: {'; '.join(exc.problems)}")
-    out = Path(args.out)
-    problem = _prepare_out(out)
-    if problem:
-        return _fail(problem)
+    params = load_scenario(args.scenario).parameters()  # a ScenarioError or RunError: one line (cli.main)
+    out = output_folder(args.out)
 
     from ...app.decay import decay_rates, plot, table, write_csv
 
     rates = decay_rates(params, args.points_per_band)
-    try:
-        paths = [write_csv(out / "decay.csv", rates), plot(out / "decay.png", rates)]
-    except OSError as exc:
-        return _fail(f"{getattr(exc, 'filename', None) or out}: cannot be written: {exc.strerror or exc}")
+    paths = [write_csv(out / "decay.csv", rates), plot(out / "decay.png", rates)]  # an OSError: one line
     print(table(rates))
     for path in paths:
         print(path)

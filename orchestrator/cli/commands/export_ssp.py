@@ -20,17 +20,6 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from ...app.runner import export_ssp
-    from ...app.scenarios import ScenarioError
-    from ...cosim.archives import ArchiveRefused
 
-    try:
-        path = export_ssp(args.scenario, args.out)
-    except ScenarioError as exc:
-        for problem in exc.problems:
-            print(f"{exc.source or args.scenario or 'scenario'}: {problem}")
-        return 1
-    except ArchiveRefused as exc:
-        print(f"archive refused: {exc}")
-        return 1
-    print(path)
+    print(export_ssp(args.scenario, args.out))  # a ScenarioError, RunError or ArchiveRefused: said by cli.main
     return 0

@@ -12,9 +12,18 @@ EPILOG = """examples:
   railrough run system.ssp --backend local      an exported system, slaves in-process
   railrough run --algorithm jacobi --adaptive --max-change 5e-8
   railrough run --resume out/run                continue an interrupted run
+  railrough run --resume out/run --passages 2e5 continue a finished run to 200,000 passages
   railrough run other.ssp --observe train.speed_m_s --observe rail.roughness
                                                 record these variables only
 """
+
+
+#: What ``--resume`` takes besides the folder; every other option is the run's own, set when it started.
+RESUME_TAKES = ("passages", "quiet", "no_plots", "stop_after", "json")
+#: The options of a new run, by destination (each refused with --resume, by name).
+OPTIONS = {"source": "a scenario or system file", "out": "--out", "backend": "--backend", "fmus": "--fmus",
+           "block": "--block", "algorithm": "--algorithm", "adaptive": "--adaptive", "max_change_m": "--max-change",
+           "checkpoint_every": "--checkpoint-every", "observe": "--observe"}
 
 
 def register(sub) -> None:
@@ -24,11 +33,11 @@ def register(sub) -> None:
                        "summary.csv and plots to the output directory.",
                        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("source", nargs="?", help="scenario TOML or system.ssp (default: the embedded default)")
-    p.add_argument("--out", default="out/run", help="output directory (default out/run)")
-    p.add_argument("--backend", choices=("fmu", "local"), default="fmu",
+    p.add_argument("--out", help="output directory (default out/run)")
+    p.add_argument("--backend", choices=("fmu", "local"),
                    help="fmu: built FMUs through fmpy (default); local: the same slave classes in-process")
-    p.add_argument("--fmus", help="directory of prebuilt FMUs (default: build them into OUT/fmus)")
-    p.add_argument("--passages", type=float, help="total passages")
+    p.add_argument("--fmus", help="directory of prebuilt FMUs (default: built once into the cache)")
+    p.add_argument("--passages", type=float, help="total passages (with --resume: continue the run to this total)")
     p.add_argument("--block", type=float, help="passages per block (initial size if adaptive)")
     p.add_argument("--algorithm", choices=("gauss-seidel", "jacobi"))
     p.add_argument("--adaptive", action="store_true", default=None, help="adapt the block size")
@@ -36,56 +45,110 @@ def register(sub) -> None:
     p.add_argument("--checkpoint-every", type=int, help="blocks between checkpoints")
     p.add_argument("--observe", action="append", metavar="COMPONENT.VARIABLE",
                    help="record this variable (an array by its name) instead of the system's own; repeatable")
-    p.add_argument("--resume", metavar="DIR", help="continue the interrupted run in DIR")
+    p.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its latest checkpoint "
+                   "(a finished one with --passages, to a larger total); takes --passages, --quiet, --no-plots, "
+                   "--json only")
     p.add_argument("--stop-after", type=int, metavar="BLOCKS", help=argparse.SUPPRESS)
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no notices, no summary")
+    p.add_argument("--json", action="store_true", help="print the run's figures as JSON instead of the summary")
     p.set_defaults(func=run)
+
+
+#: The options that set a run setting: destination -> (option, key of the parameter table).
+SETTINGS = {"passages": ("--passages", "run.passages"), "block": ("--block", "run.block"),
+            "algorithm": ("--algorithm", "run.algorithm"), "adaptive": ("--adaptive", "run.adaptive"),
+            "max_change_m": ("--max-change", "run.max_change_m"),
+            "checkpoint_every": ("--checkpoint-every", "run.checkpoint_every")}
+
+
+def _refused_with_resume(args) -> list[str]:
+    from ...app.scenarios import shown
+
+    return [shown(args.source) if dest == "source" else name for dest, name in OPTIONS.items()
+            if getattr(args, dest, None) not in (None, False)]
+
+
+def _option_problems(args) -> list[str]:
+    """The run settings given as options, each against its key's range, named by its option."""
+    from ...app.scenarios import check
+
+    return [p for dest, (option, key) in SETTINGS.items() if getattr(args, dest, None) is not None
+            for p in check(key, getattr(args, dest), option)]
+
+
+def summary(result: dict) -> list[str]:
+    """The lines that close a run: what it did, its final state in rounded figures, the files it wrote."""
+    import math
+
+    done = "finished" if result.get("finished") else "stopped"
+    lines = [f"{done}: {result['passages']:,.0f} passages in {result['blocks']} blocks, "
+             f"{result['wall_time_s']:.1f} s ({result['setup_time_s']:.1f} s set-up)"]
+    state = []
+    if math.isfinite(result.get("rms_m", math.nan)):
+        state.append(f"rms roughness {result['rms_m'] * 1e6:.3g} µm")
+    worst = result.get("max_exceedance_dB", math.nan)
+    if math.isfinite(worst):
+        side = "above" if worst > 0 else "under"
+        state.append(f"worst band {result['max_exceedance_band_cm']:g} cm, {abs(worst):.1f} dB {side} the "
+                     "ISO 3095 limit")
+    if state:
+        lines.append("final state: " + "; ".join(state))
+    files = result.get("files", [])
+    if files:
+        from pathlib import Path
+
+        folder = Path(files[0]).parent
+        lines.append(f"wrote in {folder}: " + ", ".join(Path(f).name for f in files))
+    return lines
 
 
 def run(args) -> int:
     from ...app.runner import resume, run as run_system
-    from ...app.scenarios import ScenarioError
-    from ...cosim.algorithms import SystemRefused
-    from ...cosim.archives import ArchiveRefused
-    from ...cosim.guards import INTERRUPTED, RunError
-    from ...cosim.slaves import FmuRefused, SlaveError
+    from ...app.scenarios import shown
+    from ...cosim.guards import INTERRUPTED
+    from ..main import say
 
-    overrides = {k: getattr(args, k) for k in ("passages", "block", "algorithm", "adaptive", "max_change_m",
-                                              "checkpoint_every") if getattr(args, k, None) is not None}
-    try:
-        if args.resume:
-            result = resume(args.resume, quiet=args.quiet, max_blocks=args.stop_after, plots=not args.no_plots)
-        else:
-            result = run_system(args.source, args.out, backend=args.backend, fmu_dir=args.fmus,
-                                overrides=overrides, quiet=args.quiet, max_blocks=args.stop_after,
-                                plots=not args.no_plots, observe=args.observe)
-    except ScenarioError as exc:
-        for problem in exc.problems:
-            print(f"{exc.source or args.source or 'scenario'}: {problem}")
+    if args.source and args.source.endswith(".toml") and not args.resume:
+        from ...app.scenarios import read_scenario
+
+        try:
+            is_sweep = "sweep" in read_scenario(args.source)
+        except Exception:  # noqa: BLE001 - the run's own check says what is wrong with the file
+            is_sweep = False
+        if is_sweep:
+            say(f"{shown(args.source)}: a sweep file; run it with: railrough sweep {shown(args.source)}")
+            return 1
+    problems = _option_problems(args)
+    if problems:
+        for problem in problems:
+            say(problem)
         return 1
-    except FmuRefused as exc:
-        print(f"run refused: {exc}")
-        return 1
-    except ArchiveRefused as exc:
-        print(f"archive refused: {exc}")
-        return 1
-    except SystemRefused as exc:
-        for problem in exc.problems:
-            print(f"run refused: {problem}")
-        return 1
-    except (SlaveError, RunError) as exc:
-        partial = getattr(exc, "partial", None)
-        print(f"run failed: {exc}" if partial or isinstance(exc, SlaveError) else f"run: {exc}")
-        if partial:
-            print(f"the {partial['blocks']} blocks completed ({partial['passages']:.0f} passages) are in "
-                  f"{partial['results']}")
-        return 1
+    if args.resume:
+        refused = _refused_with_resume(args)
+        if refused:
+            say(f"--resume continues the run in {shown(args.resume)} as it was set up; it takes none of "
+                f"{', '.join(refused)} (start a new run with them; --passages continues a finished run)")
+            return 2
+        result = resume(args.resume, quiet=args.quiet, max_blocks=args.stop_after, plots=not args.no_plots,
+                        passages=args.passages)
+        if result.get("nothing_to_resume"):
+            say(f"--resume {shown(args.resume)}: the run finished at {result['passages']:,.0f} passages; "
+                "nothing to resume (give --passages with a larger total to continue it)")
+            return 0
+    else:
+        overrides = {k: getattr(args, k) for k in SETTINGS if getattr(args, k, None) is not None}
+        result = run_system(args.source, args.out or "out/run", backend=args.backend or "fmu", fmu_dir=args.fmus,
+                            overrides=overrides, quiet=args.quiet, max_blocks=args.stop_after,
+                            plots=not args.no_plots, observe=args.observe)
     if result.get("interrupted"):
-        print(f"interrupted ({result['interrupted']}) after block {result['blocks']} "
-              f"({result['passages']:.0f} passages): the results so far are in {result['results']}; "
-              f"continue with: railrough run --resume {result['directory']}")
+        say(f"interrupted ({result['interrupted']}) after block {result['blocks']} "
+            f"({result['passages']:,.0f} passages): the results so far are in {result['results']}; "
+            f"continue with: railrough run --resume {shown(result['directory'])}")
         return INTERRUPTED
-    if not args.quiet:
+    if args.json:
         print(json.dumps(result, indent=2))
+    elif not args.quiet:
+        for line in summary(result):
+            say(line)
     return 0 if result.get("finished") or args.stop_after else 1

@@ -58,45 +58,48 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _print_problems(exc) -> int:
-    for problem in exc.problems:
-        print(f"{exc.source}: {problem}" if exc.source else problem)
-    return 1
-
-
 def run(args) -> int:
     from pathlib import Path
 
-    from ...app.scenarios import ScenarioError
-    from ...app.sweep import SweepError, plan, read_sweep, run_sweep
+    from ...app.guards import output_folder
+    from ...app.progress import voice
+    from ...app.scenarios import shown
+    from ...app.sweep import plan, read_sweep, run_sweep
+    from ..main import say
 
     out = Path(args.out) if args.out else Path("out") / Path(args.sweep).stem
-    try:
-        sweep = read_sweep(args.sweep)
-        if args.dry_run:
-            plans = plan(sweep, out)
-            for p in plans:
-                print(f"{p.name}  " + ", ".join(f"{k} = {v!r}" for k, v in p.coords.items()))
-            print(f"{len(plans)} cases ({sweep.mode}), every one valid")
-            return 0
-        from tqdm import tqdm
+    sweep = read_sweep(args.sweep)  # a SweepError or ScenarioError: every problem, said by cli.main
+    if args.dry_run:
+        plans = plan(sweep, out)
+        for p in plans:
+            print(f"{p.name}  " + ", ".join(f"{k} = {v!r}" for k, v in p.coords.items()))
+        print(f"{len(plans)} cases ({sweep.mode}), every one valid")
+        return 0
+    plan(sweep, out)  # every case checked before the folder is touched
+    out = output_folder(out)
+    from tqdm import tqdm
 
+    hint = f"continue with: railrough sweep {shown(args.sweep)} --out {shown(str(out))} --resume"
+    try:
         result = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
                            quiet=args.quiet,
-                           report=None if args.quiet else (lambda line: tqdm.write(line, file=sys.stdout)))
-    except (SweepError, ScenarioError) as exc:
-        return _print_problems(exc)
+                           report=None if args.quiet else (lambda line: tqdm.write(f"{voice()}: {line}",
+                                                                                   file=sys.stdout)))
+    except KeyboardInterrupt:
+        say(f"interrupted: the finished cases and the checkpoints of the others are in {shown(str(out))}; {hint}",
+            sys.stderr)
+        return 130
     if result["plot_error"]:
-        print(f"{args.sweep}: {result['plot_error']}")
+        say(f"{shown(args.sweep)}: {result['plot_error']}")
     if args.quiet:
         for name, error in result["failed"].items():
-            print(f"{name} failed: {error}")
+            say(f"{name} failed: {error}")
     else:
         where = f"the scheduler at {args.scheduler}" if args.scheduler else f"{result['workers']} worker(s)"
-        print(f"sweep: {result['cases']} cases, {result['finished']} finished, {len(result['failed'])} failed "
-              f"({len(result['skipped'])} finished before, {len(result['resumed'])} resumed; {where}, "
-              f"{result['wall_time_s']:.1f} s)")
-        for key in ("netcdf", "csv", "plot"):
-            if result[key]:
-                print(result[key])
+        say(f"{result['cases']} cases, {result['finished']} finished, {len(result['failed'])} failed "
+            f"({len(result['skipped'])} finished before, {len(result['resumed'])} resumed; {where}, "
+            f"{result['wall_time_s']:.1f} s)")
+        written = [result[key] for key in ("netcdf", "csv", "plot") if result[key]]
+        if written:
+            say(f"wrote in {shown(str(out))}: " + ", ".join(Path(f).name for f in written))
     return 0 if not result["failed"] and not result["plot_error"] else 1

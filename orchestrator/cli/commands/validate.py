@@ -35,23 +35,24 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ...app.scenarios import ScenarioError, load_scenario, read_scenario
+    from ...app.scenarios import ScenarioError, load_scenario, read_scenario, shown
+    from ..main import say
 
     status = 0
     for name in args.files:
         try:
             if "sweep" in read_scenario(name):
-                print(f"{name}: {_check_sweep(name)}")
+                say(f"{shown(name)}: {_check_sweep(name)}")
                 continue
             sc = load_scenario(name)
         except ScenarioError as exc:  # a sweep's problems too
             for problem in exc.problems:
-                print(f"{name}: {problem}")
+                say(f"{shown(name)}: {problem}")
             status = 1
         else:
             for warning in sc.warnings:
-                print(f"{name}: warning: {warning}")
-            print(f"{name}: valid")
+                say(f"{shown(name)}: warning: {warning}")
+            say(f"{shown(name)}: valid")
     return status
 
 
