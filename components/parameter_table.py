@@ -34,6 +34,9 @@ __all__ = [
     "default_document", "default_run", "default_toml", "reference_markdown", "shown",
 ]
 
+#: Why a count of passages may be any positive number up to 1e12.
+_COUNT = "any positive count, up to far more than a rail carries in its life"
+
 #: Sources of the values.
 TABLE1 = "Table 1"
 NUMERICAL = "numerical setting"
@@ -90,6 +93,10 @@ class Declaration:
         The allowed values of a ``choice``.
     fmu_name : str
         The FMU parameter carrying the value, when it is not ``key``.
+    why : str
+        Why the range of a number is what it is: what the model serves
+        there, and why not beyond (every number has one; ``docs/parameters.md``
+        shows it).
     """
 
     key: str
@@ -101,6 +108,7 @@ class Declaration:
     source: str
     choices: tuple[str, ...] = ()
     fmu_name: str = ""
+    why: str = ""
 
     @property
     def section(self) -> str:
@@ -286,83 +294,94 @@ D = Declaration
 
 #: The physics parameter set: Table 1 of Sheng et al. (2006) and the settings the paper leaves open.
 PHYSICS: tuple[Declaration, ...] = (
-    D("rail.density_kg_m3", "real", 7850.0, "kg/m3", "[1000, 25000]", "rail density", TABLE1),
-    D("rail.youngs_modulus_Pa", "real", 2.1e11, "Pa", "[1e9, 1e12]", "rail Young's modulus E", TABLE1),
-    D("rail.shear_modulus_Pa", "real", 8.1e10, "Pa", "[1e8, 5e11]", "rail shear modulus G", TABLE1),
-    D("rail.loss_factor", "real", 0.01, "1", "[0, 1]", "rail loss factor", TABLE1),
-    D("rail.area_m2", "real", 7.69e-3, "m2", "[1e-4, 0.1]", "rail cross-section area A", TABLE1),
-    D("rail.second_moment_m4", "real", 3.055e-5, "m4", "[1e-7, 1e-3]", "rail second moment of area I", TABLE1),
-    D("rail.shear_coefficient", "real", 0.4, "1", "(0, 1]", "rail Timoshenko shear coefficient kappa", TABLE1),
-    D("pad.stiffness_N_m", "real", 3.5e8, "N/m", "[1e6, 1e11]", "rail pad stiffness k_p", TABLE1),
-    D("pad.loss_factor", "real", 0.25, "1", "[0, 2]", "rail pad loss factor", TABLE1),
-    D("sleeper.mass_kg", "real", 162.0, "kg", "[1, 2000]", "sleeper mass M_s (half a sleeper per rail)", TABLE1),
-    D("sleeper.spacing_m", "real", 0.6, "m", "[0.2, 2]", "sleeper spacing L, the period of the grid", TABLE1),
+    D("rail.density_kg_m3", "real", 7850.0, "kg/m3", "[1000, 25000]", "rail density", TABLE1, why='solids, from light alloys to past tungsten (19,300)'),
+    D("rail.youngs_modulus_Pa", "real", 2.1e11, "Pa", "[1e9, 1e12]", "rail Young's modulus E", TABLE1, why='solids, from stiff polymers to past tungsten carbide (7e11)'),
+    D("rail.shear_modulus_Pa", "real", 8.1e10, "Pa", "[1e8, 5e11]", "rail shear modulus G", TABLE1, why="solids: G = E / (2 (1 + nu)) over the Young's moduli allowed, and softer"),
+    D("rail.loss_factor", "real", 0.01, "1", "[0, 1]", "rail loss factor", TABLE1, why='from undamped to a loss as large as the stiffness (steel: about 0.01)'),
+    D("rail.area_m2", "real", 7.69e-3, "m2", "[1e-4, 0.1]", "rail cross-section area A", TABLE1, why='from 1 to 1,000 cm2 (UIC 60: 77 cm2)'),
+    D("rail.second_moment_m4", "real", 3.055e-5, "m4", "[1e-7, 1e-3]", "rail second moment of area I", TABLE1, why='from 10 to 100,000 cm4 (UIC 60: 3,055 cm4)'),
+    D("rail.shear_coefficient", "real", 0.4, "1", "(0, 1]", "rail Timoshenko shear coefficient kappa", TABLE1, why="Timoshenko's coefficient is positive and at most 1"),
+    D("pad.stiffness_N_m", "real", 3.5e8, "N/m", "[1e6, 1e11]", "rail pad stiffness k_p", TABLE1, why='from the softest resilient fastenings to a nearly rigid one (pads: 50 to 1,000 MN/m)'),
+    D("pad.loss_factor", "real", 0.25, "1", "[0, 2]", "rail pad loss factor", TABLE1, why='from undamped to twice the stiffness (pads: 0.1 to 0.5)'),
+    D("sleeper.mass_kg", "real", 162.0, "kg", "[1, 2000]", "sleeper mass M_s (half a sleeper per rail)", TABLE1, why="from a light steel sleeper's half to a slab's share"),
+    D("sleeper.spacing_m", "real", 0.6, "m", "[0.2, 2]", "sleeper spacing L, the period of the grid", TABLE1, why="from closely spaced fastenings to girders 2 m apart; the bay is the grid's period"),
     D("ballast.stiffness_N_m", "real", 5.0e7, "N/m", "[1e5, 1e10]", "ballast stiffness k_b under one sleeper",
-      TABLE1),
-    D("ballast.loss_factor", "real", 1.0, "1", "[0, 2]", "ballast loss factor", TABLE1),
+      TABLE1, why='from a soft subgrade to a slab'),
+    D("ballast.loss_factor", "real", 1.0, "1", "[0, 2]", "ballast loss factor", TABLE1, why='from undamped to twice the stiffness (ballast: about 1)'),
     D("damping.model", "choice", "hysteretic", "1", "",
       "damping model: hysteretic eta sgn(omega) (the paper's) or viscous dashpots with the same loss at "
       "reference_frequency_Hz", "paper Sec. 2", choices=("hysteretic", "viscous")),
     D("damping.reference_frequency_Hz", "real", 100.0, "Hz", "[1, 10000]",
-      "frequency at which the viscous model has the loss factors' loss", RAILROUGH),
-    D("wheel.static_load_N", "real", 1.0e5, "N", "(0, 500000]", "static wheel load W", TABLE1),
-    D("wheel.mass_kg", "real", 1350.0, "kg", "[10, 10000]", "wheel mass M (rigid)", TABLE1),
-    D("wheel.radius_m", "real", 0.575, "m", "[0.2, 1.5]", "wheel rolling radius R", TABLE1),
+      "frequency at which the viscous model has the loss factors' loss", RAILROUGH, why='the frequencies of wheel/rail dynamics and rolling noise'),
+    D("wheel.static_load_N", "real", 1.0e5, "N", "(0, 500000]", "static wheel load W", TABLE1, why='any load up to 50 t a wheel (the heaviest axle loads are 35 to 40 t)'),
+    D("wheel.mass_kg", "real", 1350.0, "kg", "[10, 10000]", "wheel mass M (rigid)", TABLE1, why='from a light wheel to a wheelset and axle box and more'),
+    D("wheel.radius_m", "real", 0.575, "m", "[0.2, 1.5]", "wheel rolling radius R", TABLE1, why='from small bogie wheels to the largest locomotive wheels'),
     D("contact.stiffness_N_m", "real", 1.4e9, "N/m", "[1e7, 1e11]", "linearised Hertzian contact stiffness k_H",
-      TABLE1),
+      TABLE1, why="linearised Hertz stiffnesses from soft wheels to far stiffer than steel's"),
     D("contact.width_m", "real", 0.016, "m", "[0.001, 0.1]", "contact patch width 2b transverse to the rail",
-      TABLE1),
-    D("contact.friction_coefficient", "real", 0.3, "1", "(0, 1]", "coefficient of friction mu", TABLE1),
+      TABLE1, why='from a narrow running band to the whole rail head'),
+    D("contact.friction_coefficient", "real", 0.3, "1", "(0, 1]", "coefficient of friction mu", TABLE1, why='positive, and at most 1: more than wheel and rail reach (dry steel: 0.3 to 0.6)'),
     D("contact.wear_constant_kg_N_m", "real", 2.5e-9, "kg/(N.m)", "[0, 1e-6]",
-      "wear coefficient K of the frictional-work model", TABLE1),
-    D("contact.creepage_long", "real", 0.001, "1", "[-1, 1]", "longitudinal creepage xi of every wheel", TABLE1),
+      "wear coefficient K of the frictional-work model", TABLE1, why="from no wear to 400 times Table 1's"),
+    D("contact.creepage_long", "real", 0.001, "1", "[-1, 1]", "longitudinal creepage xi of every wheel", TABLE1, why='a slip velocity over the rolling speed: 1 is sliding at the rolling speed'),
     D("contact.creepage_lat", "real", 0.0, "1", "[-1, 1]", "lateral creepage eta of every wheel (FASTSIM)",
-      RAILROUGH),
+      RAILROUGH, why='a slip velocity over the rolling speed: 1 is sliding at the rolling speed'),
     D("contact.spin_1_m", "real", 0.0, "1/m", "[-20, 20]", "spin creepage phi of every wheel (FASTSIM)",
-      RAILROUGH),
+      RAILROUGH, why='phi = sin(contact angle) / wheel radius: at most 5 1/m for the smallest wheel, 20 with margin'),
     D("contact.transverse_radius_m", "real", 1.55, "m", "[0.05, 100]",
-      "transverse radius of the rail head for the 3D (FASTSIM) patch", "paper Sec. 3.3"),
+      "transverse radius of the rail head for the 3D (FASTSIM) patch", "paper Sec. 3.3", why="from a gauge corner's 5 cm to a nearly flat head"),
     D("contact.poisson_ratio", "real", 0.0, "1", "[0, 0.5)",
-      "Poisson's ratio for contact; 0: derived from the rail's E and G, nu = E/(2G) - 1", RAILROUGH),
+      "Poisson's ratio for contact; 0: derived from the rail's E and G, nu = E/(2G) - 1", RAILROUGH, why='solids, up to but not reaching the incompressible 0.5, where E* has no meaning'),
     D("contact.model", "choice", "carter", "1", "",
       "tangential contact model: quasi-steady Carter, transient 2D (Kalker) or FASTSIM", "paper Sec. 3",
       choices=("carter", "transient2d", "fastsim")),
-    D("operation.speed_m_s", "real", 40.0, "m/s", "(0, 150]", "train speed c", "paper Sec. 3.3"),
+    D("operation.speed_m_s", "real", 40.0, "m/s", "[1, 150]", "train speed c", "paper Sec. 3.3",
+      why="from walking pace to 540 km/h; below 1 m/s the wavenumber quadrature of the moving loads slows by "
+          "orders of magnitude (Table 1: 0.2 s at 0.1 m/s, 16 s at 0.002 m/s, 165 s at 0.001 m/s, with its "
+          "tolerance unreached below) and no train wears rails there"),
     D("operation.wheel_offsets_m", "reals", [0.0], "m", "[0, 1000]",
-      "offset of each wheel behind the first one along the train (first 0, increasing)", "paper Sec. 4.3"),
+      "offset of each wheel behind the first one along the train (first 0, increasing)", "paper Sec. 4.3", why='within a train of 1 km'),
     D("numerics.grid_points", "integer", 600, "1", "[16, 100000]",
-      "points N per sleeper bay (x = 0 above a sleeper); structural in the FMUs", NUMERICAL),
+      "points N per sleeper bay (x = 0 above a sleeper); structural in the FMUs", NUMERICAL, why="from 16 points (7 harmonics) to 6 um spacing on Table 1's bay, far under any contact patch"),
     D("numerics.min_wavelength_m", "real", 0.005, "m", "[0.0001, 2]",
-      "shortest roughness and force wavelength kept in the wheel/track interaction (harmonics of L)", NUMERICAL),
+      "shortest roughness and force wavelength kept in the wheel/track interaction (harmonics of L)", NUMERICAL, why='from 0.1 mm, under any contact patch, to the longest bay'),
     D("numerics.quadrature_tol", "real", 1.0e-7, "1", "[1e-13, 0.01]",
-      "relative tolerance of the adaptive wavenumber quadrature of the moving-load coefficients", NUMERICAL),
+      "relative tolerance of the adaptive wavenumber quadrature of the moving-load coefficients", NUMERICAL, why="from near double precision's round-off to 1 %"),
 )
 
 #: The co-simulation settings of the ``[run]`` section.
 RUN: tuple[Declaration, ...] = (
     D("run.passages", "real", 100_000.0, "1", "(0, 1e12]", "total vehicle passages, each every wheel of the vehicle over the bay once (the FMI stop "
-      "time; the results give the wheel passages beside them)", RAILROUGH),
+      "time; the results give the wheel passages beside them)", RAILROUGH, why=_COUNT),
     D("run.block", "real", 10_000.0, "1", "(0, 1e12]",
-      "vehicle passages per block, the communication step (the first block's size if adaptive)", RAILROUGH),
+      "vehicle passages per block, the communication step (the first block's size if adaptive)", RAILROUGH,
+      why=_COUNT),
     D("run.algorithm", "choice", "gauss-seidel", "1", "",
       "co-simulation algorithm: Gauss-Seidel (sequential) or Jacobi (parallel)", RAILROUGH,
       choices=("gauss-seidel", "jacobi")),
     D("run.adaptive", "boolean", False, "1", "", "adapt the block size to limit the profile change per block",
       RAILROUGH),
     D("run.max_change_m", "real", 1.0e-7, "m", "(0, 0.001]", "adaptive: the largest profile change per block",
-      RAILROUGH),
-    D("run.min_block", "real", 1.0, "1", "(0, 1e12]", "adaptive: the smallest block", RAILROUGH),
-    D("run.max_block", "real", 100_000.0, "1", "(0, 1e12]", "adaptive: the largest block", RAILROUGH),
+      RAILROUGH, why="positive, and at most the 1 mm bound of a profile's heights"),
+    D("run.min_block", "real", 1.0, "1", "(0, 1e12]", "adaptive: the smallest block", RAILROUGH, why=_COUNT),
+    D("run.max_block", "real", 100_000.0, "1", "(0, 1e12]", "adaptive: the largest block", RAILROUGH, why=_COUNT),
     D("run.checkpoint_every", "integer", 0, "1", "[0, 1000000000]",
-      "blocks between checkpoints (0: by time only, run.checkpoint_seconds)", RAILROUGH),
+      "blocks between checkpoints (0: by time only, run.checkpoint_seconds)", RAILROUGH,
+      why="0 (by time only) or any count of blocks"),
     D("run.checkpoint_seconds", "real", 60.0, "s", "[0, 1e6]",
-      "wall time between checkpoints (0: by blocks only); a run also checkpoints when it stops", RAILROUGH),
+      "wall time between checkpoints (0: by blocks only); a run also checkpoints when it stops and when it ends",
+      RAILROUGH, why="0 (by blocks only) up to 11 days"),
     D("run.step_timeout_s", "real", 1800.0, "s", "[0, 1e7]",
       "a block that takes longer (an FMU that hangs) stops the run, which then resumes from its last "
-      "checkpoint; 0: no limit", RAILROUGH),
+      "checkpoint; 0: no limit", RAILROUGH, why="0 (no limit) up to 4 months"),
     D("run.order", "names", [], "1", "",
       "Gauss-Seidel: the order in which the components step; empty: derived from the connections and "
       "the FMUs' output dependencies", RAILROUGH),
+    D("run.record_blocks", "integer", 1000, "1", "[2, 1000000000]",
+      "the most blocks the results keep: every block while a run has no more, else the block that ends in "
+      "each 1/record_blocks of run.passages, and the last (a run folder's size is bounded by it)", RAILROUGH,
+      why="at least the first and the last block; on Table 1's grid a block's record is 12 kB in the record "
+          "log and as much in results.nc, so the default keeps a run folder under about 30 MB"),
     D("run.monitor", "names", ["store.roughness"], "1", "",
       "adaptive: the variables (component.variable, arrays by their name) whose change per block is limited",
       RAILROUGH),
@@ -379,9 +398,12 @@ RUN: tuple[Declaration, ...] = (
       "kind csv: profile file, one column of N heights [m] or columns x_m, roughness_m", RAILROUGH,
       fmu_name="initial.file"),
     D("run.initial.seed", "integer", 0, "1", "[0, 9.2e18]", "kind random: seed of the random profile", RAILROUGH,
-      fmu_name="initial.seed"),
-    D("run.initial.level_offset_dB", "real", 0.0, "dB", "[-100, 40]",
-      "kind random: band levels = the ISO 3095 limit + this offset", RAILROUGH, fmu_name="initial.level_offset_dB"),
+      fmu_name="initial.seed", why="numpy's seeds: non-negative 64-bit integers"),
+    D("run.initial.level_offset_dB", "real", 0.0, "dB", "[-100, 20]",
+      "kind random: band levels = the ISO 3095 limit + this offset", RAILROUGH, fmu_name="initial.level_offset_dB",
+      why="from round-off levels to 20 dB over the limit, where the highest point stays under half the 1 mm "
+          "bound of a profile (at 0 dB: 0.03 mm at most over 2,000 seeds on Table 1's bay, 0.044 mm on a 2 m "
+          "one)"),
     D("run.traffic.timetable", "path", "", "1", "",
       "vehicles over the passages (CSV: passages, then any of "
       + ", ".join(s.name + ("[w]" if s.per_wheel else "") for s in _signals.vehicle_signals())
@@ -474,7 +496,8 @@ def default_toml() -> str:
     for section, decls in groupby(ALL, key=lambda d: d.section):
         lines += ["", f"[{section}]"]
         for d in decls:
-            lines.append(f"# {d.description}; {d.range_text()}; source: {d.source}")
+            why = f" ({d.why})" if d.why else ""
+            lines.append(f"# {d.description}; {d.range_text()}{why}; source: {d.source}")
             lines.append(f"{d.name} = {_toml_value(d.default)}")
     return "\n".join(lines) + "\n"
 
@@ -487,14 +510,16 @@ def reference_markdown() -> str:
         "Every key of a scenario file, generated from `components/parameter_table.py`",
         "(`railrough parameters`; a test regenerates it and compares).",
         "A scenario sets any subset; the rest keep these defaults.  `railrough",
-        "validate SCENARIO.toml` checks every value against the allowed range.",
+        "validate SCENARIO.toml` checks every value against the allowed range:",
+        "the range the model serves, each with its reason (why this range), and",
+        "any value inside it runs in bounded time.",
         "FMU parameters carry the same name unless the FMU column says otherwise.",
     ]
     for section, decls in groupby(ALL, key=lambda d: d.section):
-        out += ["", f"## [{section}]", "", "| key | unit | default | allowed | source | FMU | meaning |",
-                "|---|---|---|---|---|---|---|"]
+        out += ["", f"## [{section}]", "", "| key | unit | default | allowed | why this range | source | FMU | meaning |",
+                "|---|---|---|---|---|---|---|---|"]
         for d in decls:
             fmu = f"`{d.fmu_name}`" if d.fmu_name else ""
-            out.append(f"| `{d.name}` | {d.unit} | `{_toml_value(d.default)}` | {d.range_text()} | {d.source} "
-                       f"| {fmu} | {d.description} |")
+            out.append(f"| `{d.name}` | {d.unit} | `{_toml_value(d.default)}` | {d.range_text()} | {d.why} "
+                       f"| {d.source} | {fmu} | {d.description} |")
     return "\n".join(out) + "\n"

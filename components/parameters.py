@@ -104,6 +104,11 @@ def _cross_checks(doc: Mapping[str, Any]) -> list[str]:
         problems.append(
             f"numerics.grid_points = {npts!r}: must be at least {2 * harmonics + 1} to sample "
             f"wavelengths down to numerics.min_wavelength_m = {lam!r} over sleeper.spacing_m = {spacing!r}")
+    losses = ("rail.loss_factor", "pad.loss_factor", "ballast.loss_factor")
+    if all(doc[k.partition(".")[0]][k.partition(".")[2]] == 0.0 for k in losses):
+        problems.append(f"{', '.join(losses)} = 0: an undamped track, whose Bloch waves' poles lie on the real "
+                        "wavenumber axis, where the quadrature of the moving loads does not reach its tolerance; give "
+                        "one of them a loss (Table 1: 0.01, 0.25, 1)")
     nu_rail = doc["rail"]["youngs_modulus_Pa"] / (2.0 * doc["rail"]["shear_modulus_Pa"]) - 1.0
     if doc["contact"]["poisson_ratio"] == 0.0 and not 0.0 < nu_rail < 0.5:
         problems.append(

@@ -51,6 +51,7 @@ import numpy as np
 
 from railrough.components import signal_table as signals
 
+from ..cosim.observers import MASTER_FIELDS
 from ..cosim.records import RecordLog
 from .style import EARLIER, LIMIT, PAGE, SINGLE, WIDE, pyplot, save_png, wavelength_axis
 
@@ -121,8 +122,39 @@ def _coordinates(log: RecordLog, constants: dict[str, np.ndarray]) -> dict[str, 
 
 def _other_roles(log: RecordLog) -> list[str]:
     """The recorded roles that are neither the master's fields nor railrough's results (:data:`ROLES`)."""
-    master = {field for field, _, _, _ in MASTER_VARIABLES}
-    return [role for role in log.fields if role not in master and role not in ROLES]
+    return [role for role in log.fields if role not in MASTER_FIELDS and role not in ROLES]
+
+
+def _block_numbers(log: RecordLog, rows: np.ndarray, start: int) -> np.ndarray:
+    """The block number of each of ``rows`` (read from ``start``): recorded, or their place in a log without."""
+    if "block" in log.fields:
+        return log.field(rows, "block")[:, 0].astype(np.int64)
+    return np.arange(start, start + len(rows))
+
+
+class _WithLast:
+    """A record log and one row after its last (the state a stopped run reached, when the log's budget did
+    not keep it): what the results of an interrupted or failed run end with.  The log itself stays as a
+    resumed run continues it."""
+
+    def __init__(self, log: RecordLog, row: np.ndarray):
+        self._log, self._row = log, np.asarray(row, dtype=float)[None, :]
+        self.fields, self.offsets, self.width = log.fields, log.offsets, log.width
+
+    @property
+    def count(self) -> int:
+        return self._log.count + 1
+
+    def rows(self, start: int = 0, stop: int | None = None) -> np.ndarray:
+        n = self._log.count
+        stop = self.count if stop is None else min(stop, self.count)
+        if stop <= start:
+            return np.zeros((0, self.width))
+        head = self._log.rows(start, min(stop, n))
+        return np.vstack([head, self._row]) if stop == n + 1 else head
+
+    def field(self, rows: np.ndarray, name: str) -> np.ndarray:
+        return rows[:, self.offsets[name]]
 
 
 def _wheels(log: RecordLog, settings: dict[str, Any]) -> int | None:
@@ -153,9 +185,11 @@ def _max_exceedance(exceedance: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return value, np.where(some, k, -1)
 
 
-def final_figures(log: RecordLog, constants: dict[str, np.ndarray]) -> dict[str, float]:
+def final_figures(log: RecordLog, constants: dict[str, np.ndarray], last: np.ndarray | None = None) -> dict[str, float]:
     """The last record's ``rms_m`` and its worst band, ``max_exceedance_dB`` (level minus the ISO 3095 limit)
-    at ``max_exceedance_band_cm``; NaN where the run records none."""
+    at ``max_exceedance_band_cm``; NaN where the run records none.  ``last``: a row after the log's last."""
+    if last is not None:
+        log = _WithLast(log, last)
     out = {"rms_m": np.nan, "max_exceedance_dB": np.nan, "max_exceedance_band_cm": np.nan}
     if not log.count:
         return out
@@ -188,8 +222,8 @@ def write_netcdf(path: Path, log: RecordLog, constants: dict[str, np.ndarray], p
         ds.createDimension("block", count)
         for dim, values in coords.items():
             ds.createDimension(dim, len(values))
-        var = ds.createVariable("block", "i8", ("block",))
-        var[:] = np.arange(count)
+        block = ds.createVariable("block", "i8", ("block",))
+        block.units, block.long_name = "1", "block number (0: the initial state)"
         units = {"x": ("m", "position in the sleeper bay, x_i = i L / N"),
                  "band": ("1/m", "band centre wavenumber 10^(j/10)"),
                  "harmonic": ("rad/m", "wavenumber 2 pi n / L"), "wheel": ("1", "wheel number")}
@@ -242,6 +276,7 @@ def write_netcdf(path: Path, log: RecordLog, constants: dict[str, np.ndarray], p
         for start in range(0, count, CHUNK):
             rows = log.rows(start, start + CHUNK)
             sl = slice(start, start + len(rows))
+            block[sl] = _block_numbers(log, rows, start)
             for key, var in out.items():
                 if key == "wear_mean":
                     var[sl] = log.field(rows, "wear").mean(axis=1)
@@ -281,7 +316,6 @@ def write_csv(path: Path, log: RecordLog, constants: dict[str, np.ndarray], whee
         w.writerow(["block", "passages"] + (["wheel_passages"] if wheels else [])
                    + ["block_size", "rms_m", "max_abs_roughness_m", "max_change_m", "wear_mean_m", "loss_of_contact",
                       "speed_m_s", "max_exceedance_dB", "max_exceedance_band_cm"] + names)
-        block = 0
         for start in range(0, log.count, CHUNK):
             rows = log.rows(start, start + CHUNK)
 
@@ -299,14 +333,14 @@ def write_csv(path: Path, log: RecordLog, constants: dict[str, np.ndarray], whee
             levels = log.field(rows, "band_level") if bands else np.zeros((len(rows), 0))
             worst, where = _max_exceedance(levels - limit) if limit is not None else \
                 (np.full(len(rows), np.nan), np.full(len(rows), -1))
+            blocks = _block_numbers(log, rows, start)
             for k in range(len(rows)):
                 worst_cm = "" if where[k] < 0 or cm is None else f"{cm[where[k]]:g}"
-                w.writerow([block, _field(rows[k, 0])] + ([_field(rows[k, 0] * wheels)] if wheels else [])
+                w.writerow([int(blocks[k]), _field(rows[k, 0])] + ([_field(rows[k, 0] * wheels)] if wheels else [])
                            + [_field(rows[k, 1]), _field(rms[k]), _field(peak[k]),
                             _field(rows[k, 2]), _field(wear[k]), "" if np.isnan(loss[k]) else int(loss[k]),
                             _field(speed[k]), _field(worst[k]), worst_cm]
                            + [_field(v) for v in levels[k]])
-                block += 1
     os.replace(tmp, path)
     return path
 
@@ -474,9 +508,12 @@ def write_report(path: Path, log: RecordLog, constants: dict[str, np.ndarray], s
 
 
 def write_results(directory: Path, log: RecordLog, constants: dict[str, np.ndarray], parameters: dict[str, Any],
-                  settings: dict[str, Any], plots: bool = True) -> list[Path]:
-    """``results.nc``, ``summary.csv`` and, with ``plots``, the PNGs (:data:`PLOTS`) in ``directory``."""
+                  settings: dict[str, Any], plots: bool = True, last: np.ndarray | None = None) -> list[Path]:
+    """``results.nc``, ``summary.csv`` and, with ``plots``, the PNGs (:data:`PLOTS`) in ``directory``; ``last``: a
+    row after the log's last (the state a stopped run reached, which the log's budget did not keep)."""
     directory = Path(directory)
+    if last is not None:
+        log = _WithLast(log, last)
     out = [write_netcdf(directory / "results.nc", log, constants, parameters, settings),
            write_csv(directory / "summary.csv", log, constants, _wheels(log, settings))]
     if plots:

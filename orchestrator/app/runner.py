@@ -164,12 +164,13 @@ def _save(master: Master, out: Path, info: dict[str, Any], status: str, plots: b
     """Write the results of the blocks recorded so far; returns the path of results.nc.  ``result`` gets the
     files written (``files``) and the final state's figures (:func:`~.results.final_figures`)."""
     params = master.parameter_values() if parameters else {}
-    with phase("writing the results", quiet or master.recorder.count < 1000):
-        files = write_results(out, master.recorder.log, master.recorder.constants, params,
-                              _settings(master, info, status), plots=plots and master.recorder.count > 1)
+    recorder = master.recorder
+    with phase("writing the results", quiet or recorder.count < 1000):
+        files = write_results(out, recorder.log, recorder.constants, params, _settings(master, info, status),
+                              plots=plots and master.state.block > 0, last=recorder.pending)
     if result is not None:
         result["files"] = [str(f) for f in files]
-        result.update(final_figures(master.recorder.log, master.recorder.constants))
+        result.update(final_figures(recorder.log, recorder.constants, last=recorder.pending))
     return str(out / "results.nc")
 
 

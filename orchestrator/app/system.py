@@ -51,7 +51,8 @@ LABELS = {"stop_time": "run.passages", "step_size": "run.block", "algorithm": "r
           "order": "run.order", "adaptive": "run.adaptive", "max_change": "run.max_change_m",
           "min_step": "run.min_block", "max_step": "run.max_block", "monitor": "run.monitor",
           "observe": "run.observe", "checkpoint_every": "run.checkpoint_every",
-          "checkpoint_seconds": "run.checkpoint_seconds", "step_timeout_s": "run.step_timeout_s"}
+          "checkpoint_seconds": "run.checkpoint_seconds", "step_timeout_s": "run.step_timeout_s",
+          "record_steps": "run.record_blocks"}
 
 
 @dataclass
@@ -116,7 +117,7 @@ def run_config(run: RunSettings) -> RunConfig:
                      adaptive=run.adaptive, max_change=run.max_change_m, min_step=run.min_block,
                      max_step=run.max_block, monitor=run.monitor, observe=dataclasses.asdict(run.observe),
                      checkpoint_every=run.checkpoint_every, checkpoint_seconds=run.checkpoint_seconds,
-                     step_timeout_s=run.step_timeout_s, labels=LABELS)
+                     step_timeout_s=run.step_timeout_s, record_steps=run.record_blocks, labels=LABELS)
 
 
 # ------------------------------------------------------------------ SSP ----

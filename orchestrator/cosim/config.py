@@ -61,6 +61,11 @@ class RunConfig:
     step_timeout_s : float
         Seconds a step may take (0: no limit; the application's watchdog
         enforces it).
+    record_steps : int
+        The most steps the record keeps besides the initial state (0: every
+        one): every step while a run has no more, else the step that ends in
+        each ``1/record_steps`` of the stop time, and the last
+        (:class:`~.observers.Recorder`).
     labels : mapping
         Field -> the name the application gives it (for messages).
     """
@@ -78,6 +83,7 @@ class RunConfig:
     checkpoint_every: int = 0
     checkpoint_seconds: float = 0.0
     step_timeout_s: float = 0.0
+    record_steps: int = 0
     labels: Mapping[str, str] = field(default_factory=dict, compare=False)
 
     def label(self, name: str) -> str:
@@ -115,8 +121,10 @@ class RunConfig:
                 need(self.min_step <= self.max_step, "min_step", f"must not exceed {self.label('max_step')}")
         for name in ("checkpoint_seconds", "step_timeout_s"):
             at_least_zero(name)
-        need(isinstance(self.checkpoint_every, int) and not isinstance(self.checkpoint_every, bool)
-             and self.checkpoint_every >= 0, "checkpoint_every", "must be a whole number >= 0")
+        for name in ("checkpoint_every", "record_steps"):
+            value = getattr(self, name)
+            need(isinstance(value, int) and not isinstance(value, bool) and value >= 0, name,
+                 "must be a whole number >= 0")
         for name, targets in (("monitor", self.monitor), ("observe", list(self.observe.values()))):
             bad = [t for t in targets if not isinstance(t, str) or "." not in t]
             need(not bad, name, f"{bad}: each must be component.variable")

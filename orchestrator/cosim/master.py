@@ -118,7 +118,8 @@ class Master:
         if config.adaptive and stateless:
             self.say(f"adaptive blocks: {', '.join(stateless)} cannot get or set its state, so no block is "
                      "repeated; each block is sized from the change rate of the one before")
-        self.recorder = Recorder(config.observe, slaves, self.directory, self.links)
+        self.recorder = Recorder(config.observe, slaves, self.directory, self.links, budget=config.record_steps,
+                                 stop=float(config.stop_time))
         reads: dict[str, list] = {n: [] for n in names}  # what the master takes from each slave, read at once
         for (src, _), (o, _) in self.links.groups.items():
             reads[src].append(o)
@@ -172,7 +173,7 @@ class Master:
         for comp in self.system.components:
             self.slaves[comp.name].exit_initialization()
         self.algorithm.propagate(self.links)
-        self.recorder.observe(0.0, 0.0, 0.0, initial=True)
+        self.recorder.observe(0.0, 0.0, 0.0, initial=True, block=0)
 
     def parameter_values(self) -> dict[str, Any]:
         """Every parameter of every component as ``component.name`` (read from the slaves)."""
@@ -211,8 +212,9 @@ class Master:
             self.state.rejected += 1
             h = smaller
         self.controller.accepted(change, h)
-        # A block is complete once recorded: a slave failing while it is read leaves the count as it was.
-        self.recorder.observe(t + h, h, change)
+        # A block is complete once observed: a slave failing while it is read leaves the count as it was.
+        self.recorder.observe(t + h, h, change, block=self.state.block + 1,
+                              last=t + h >= self.stop * (1 - 1e-15))
         self.state.time = t + h
         self.state.block += 1
         for observer in self.observers:
@@ -263,6 +265,7 @@ class Master:
             else:
                 slave.set_state(states[name])
         self.recorder.log.truncate(int(master["records"]))
+        self.recorder.resumed()
         self.controller.restore(master["controller"])
         self.state = MasterState(float(master["time"]), int(master["block"]), int(master["rejected"]))
 

@@ -7,9 +7,15 @@ has them.  Outputs and inputs are recorded after every block (an input: the
 value the slave used in the block; NaN in the initial record), parameters
 and calculated parameters once (:attr:`Recorder.constants`: coordinates such
 as the band centres).  The master adds the time, the step size and the
-largest change of the monitored variables (:data:`MASTER_FIELDS`).  Rows go
-to an append-only :class:`RecordLog` as they come: the cost of a block and
-the memory do not grow with the blocks run.
+largest change of the monitored variables and the block's number
+(:data:`MASTER_FIELDS`).  Rows go to an append-only :class:`RecordLog` as
+they come: the cost of a block and the memory do not grow with the blocks
+run.  With a budget (``record_steps``) the log keeps at most that many blocks
+besides the initial state, so that its size does not grow with them either:
+every block while the run has no more, else the block that ends in each
+``1/record_steps`` of the stop time, and the last; which blocks those are
+depends on the times alone, so a resumed run keeps the same ones.  The
+other observers are given every block's row, kept or not.
 
 Other observers (:class:`Observer`) are given each recorded row and the
 block's number after the recorder (:attr:`~.master.Master.observers`).
@@ -17,6 +23,7 @@ block's number after the recorder (:attr:`~.master.Master.observers`).
 
 from __future__ import annotations
 
+import math
 from typing import Any, Protocol
 
 import numpy as np
@@ -26,9 +33,9 @@ from .records import RecordLog
 
 __all__ = ["Recorder", "Observer", "resolve", "every_output", "MASTER_FIELDS"]
 
-#: Fields the master itself adds to every record: the time at the block's end, the block's step size
-#: and the largest change of the monitored variables in it.
-MASTER_FIELDS = {"time": 1, "step_size": 1, "max_change": 1}
+#: Fields the master itself adds to every record: the time at the block's end, the block's step size,
+#: the largest change of the monitored variables in it and the block's number (0: the initial state).
+MASTER_FIELDS = {"time": 1, "step_size": 1, "max_change": 1, "block": 1}
 
 
 class Observer(Protocol):
@@ -81,9 +88,14 @@ def _fed(links, component: str, names: list[str]):
 class Recorder:
     """Observer of the roles of the configuration's ``observe`` (module notes)."""
 
-    def __init__(self, observe: dict[str, str], slaves: dict[str, Slave], directory, links=None):
+    def __init__(self, observe: dict[str, str], slaves: dict[str, Slave], directory, links=None,
+                 budget: int = 0, stop: float = 0.0):
         self.slaves = slaves
         self.links = links
+        self.budget, self.stop = int(budget), float(stop)
+        self._slot = -1
+        #: The last row observed but not kept (None: the last was kept).
+        self.pending: np.ndarray | None = None
         self.per_block: dict[str, tuple[str, Any, bool, str]] = {}  # role -> (component, refs, input, type)
         self.constants: dict[str, np.ndarray] = {}
         self._constant_roles: dict[str, tuple[str, list[str]]] = {}
@@ -124,12 +136,28 @@ class Recorder:
             return slave.get(names)
         return np.array([float(slave.get_value(n)) for n in names])
 
-    def observe(self, time: float, step_size: float, change: float, initial: bool = False) -> None:
-        """Record a block (``initial``: the state after initialisation, when the constants are read)."""
+    def _slot_of(self, time: float) -> int:
+        """The share of the stop time a block ending at ``time`` falls in (module notes)."""
+        return math.floor(time / self.stop * self.budget + 1e-6) if self.budget and self.stop > 0 else -1
+
+    def kept(self, time: float, last: bool) -> bool:
+        """Whether the record of a block ending at ``time`` is kept (``last``: the run's last block)."""
+        return not self.budget or last or self._slot_of(time) > self._slot
+
+    def resumed(self) -> None:
+        """Continue the budget after the log was cut back (a resume): from the last row kept."""
+        count = self.log.count
+        self._slot = self._slot_of(float(self.log.rows(count - 1, count)[0, 0])) if count else -1
+        self.pending = None
+
+    def observe(self, time: float, step_size: float, change: float, initial: bool = False, block: int = 0,
+                last: bool = False) -> None:
+        """Observe a block (``initial``: the state after initialisation, when the constants are read); its
+        row is kept in the log as the budget says (module notes), :attr:`last` either way."""
         if initial:
             self.constants = {role: self._read(self.slaves[c], names) for role, (c, names) in
                               self._constant_roles.items()}
-        row: dict[str, Any] = {"time": time, "step_size": step_size, "max_change": change}
+        row: dict[str, Any] = {"time": time, "step_size": step_size, "max_change": change, "block": block}
         for role, (component, names, is_input, kind) in self.per_block.items():
             if is_input and initial:
                 continue  # NaN: no block has used it yet
@@ -138,7 +166,11 @@ class Recorder:
                 row[role] = np.concatenate([self.links.last[key][pos] for key, pos in self._from_links[role]])
             else:
                 row[role] = slave.get_refs(self._refs[role]) if kind == "Real" else self._read(slave, names)
-        self.log.append(row)
+        if initial or self.kept(time, last):
+            self.log.append(row)
+            self._slot, self.pending = self._slot_of(time), None
+        else:
+            self.pending = self.log.row(row)
         self.last = row
 
     @property

@@ -60,12 +60,16 @@ class RecordLog:
         self._fh.flush()
         return os.path.getsize(self.path) // (8 * self.width) if self.width else 0
 
-    def append(self, values: dict[str, object]) -> None:
-        """Write one row; every field must be given with its size (missing fields: NaN)."""
+    def row(self, values: dict[str, object]) -> np.ndarray:
+        """One row of ``values`` as the log holds it (missing fields: NaN)."""
         row = np.full(self.width, np.nan)
         for k, v in values.items():
             row[self.offsets[k]] = np.ravel(np.asarray(v, dtype=float))
-        self._fh.write(row.astype("<f8").tobytes())
+        return row
+
+    def append(self, values: dict[str, object]) -> None:
+        """Write one row; every field must be given with its size (missing fields: NaN)."""
+        self._fh.write(self.row(values).astype("<f8").tobytes())
         self._fh.flush()
 
     def truncate(self, count: int) -> None:

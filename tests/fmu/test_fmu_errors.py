@@ -14,7 +14,7 @@ PROBES = [
      "(structural); rebuild it with --grid-points"),
     ("TrackDynamics", {"speed_m_s": -5.0}, "fmi2ExitInitializationMode",
      "TrackDynamics: initialisation failed: InputError: input speed_m_s = -5.0 m/s: outside the allowed range "
-     "(0, 150]"),
+     "[1, 150]"),
     ("TrackDynamics", {"roughness[3]": 0.01}, "fmi2ExitInitializationMode",
      "TrackDynamics: initialisation failed: InputError: input roughness[3] = 0.01 m: outside the allowed range "
      "[-0.001, 0.001]"),

@@ -75,7 +75,7 @@ def test_sigint_stops_after_the_block_checkpoints_and_resumes_to_the_whole_run(f
     latest = (out / "checkpoints" / "latest").read_text()
     assert not [p for p in (out / "checkpoints").iterdir() if p.name.startswith(".")]
     with xr.open_dataset(out / "results.nc") as ds:
-        blocks = ds.sizes["block"] - 1
+        blocks = int(ds["block"].values[-1])  # the block the run reached (its record, kept or not, ends them)
         assert "interrupted after block" in json.loads(ds.attrs["run_settings"])["status"]
     assert int(latest) == blocks and 100 <= blocks < 2000
     done = resume(out, quiet=True, plots=False)

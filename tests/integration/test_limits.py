@@ -86,3 +86,14 @@ def test_a_block_too_long_for_the_growth_is_reported(tmp_path):
     assert not any(n.startswith("the wear per passage changed") for n in short["notices"])
     info = json.loads((tmp_path / "long" / "run.json").read_text())
     assert said in info["notices"]
+
+
+def test_a_change_of_vehicle_is_not_taken_for_a_block_too_long(tmp_path):
+    """Two speeds in turn: the wear changes with the vehicle every block, and says nothing of the block length."""
+    rough = '[run.initial]\nkind = "random"\nseed = 3\nlevel_offset_dB = 0.0\n'
+    mix = '[[run.traffic.mix]]\nshare = 0.5\nspeed_m_s = 20.0\n[[run.traffic.mix]]\nshare = 0.5\nspeed_m_s = 40.0\n'
+    result = _run(tmp_path, "mix", rough + mix, passages=20_000, block=2_500)
+    assert not any(n.startswith("the wear per passage changed") for n in result["notices"]), result["notices"]
+    long_blocks = _run(tmp_path, "long_mix", rough + mix, passages=1_200_000, block=200_000)
+    (said,) = [n for n in long_blocks["notices"] if n.startswith("the wear per passage changed")]
+    assert "use shorter blocks (run.block)" in said  # between blocks of one speed, two blocks apart: still said

@@ -135,7 +135,7 @@ FILES = {
     "a cell that is not a number": ("timetable", "passages,speed_m_s\n0,40\n5000,abc\n",
                                     "line 3, column 2: 'abc' is not a number"),
     "a speed outside its range": ("timetable", "passages,speed_m_s\n0,40\n5000,400\n",
-                                  "line 3, column 2: speed_m_s = 400.0: outside the allowed range (0, 150]"),
+                                  "line 3, column 2: speed_m_s = 400.0: outside the allowed range [1, 150]"),
     "passages that do not increase": ("timetable", "passages,speed_m_s\n0,40\n0,30\n",
                                       "line 3, column 1: passages 0 does not increase (the line before has 0)"),
     "a column for a second wheel": ("timetable", "passages,creepage_long[2]\n0,0.001\n",

@@ -220,3 +220,68 @@ def test_a_port_another_cluster_holds_is_no_warning_of_dask_s(tmp_path, capfd, r
     captured = capfd.readouterr()
     assert "already in use" not in captured.out + captured.err and "warn" not in captured.err.lower()
     assert not [w for w in recwarn if "already in use" in str(w.message)]
+
+
+def _folder_bytes(folder):
+    return sum(p.stat().st_size for p in folder.rglob("*") if p.is_file())
+
+
+def test_a_run_folder_is_bounded_in_the_blocks_run(small_scenario, tmp_path):
+    """With run.record_blocks = 10: 40 and 160 blocks keep 11 records each; the folders are as large."""
+    from railrough.orchestrator.app.runner import run
+
+    sizes = {}
+    for blocks in (40, 160):
+        scen = tmp_path / f"s{blocks}.toml"
+        scen.write_text(small_scenario(seed=2, passages=blocks * 250.0, block=250.0, record_blocks=10))
+        out = tmp_path / f"o{blocks}"
+        assert run(scen, out, backend="local", quiet=True, plots=False)["finished"]
+        with xr.open_dataset(out / "results.nc") as ds:
+            assert ds["block"].values.tolist() == list(range(0, blocks + 1, blocks // 10))
+            assert ds["passages"].values.tolist() == [250.0 * b for b in range(0, blocks + 1, blocks // 10)]
+            assert ds["block"].attrs == {"units": "1", "long_name": "block number (0: the initial state)"}
+        assert (out / "summary.csv").read_text().count("\n") == 12
+        sizes[blocks] = _folder_bytes(out) - _folder_bytes(out / "checkpoints")
+    assert abs(sizes[160] - sizes[40]) < 0.02 * sizes[40], sizes
+
+
+class _StopAfter:
+    """The stop signals of a run, asked to stop after ``blocks`` blocks (as a Ctrl-C between blocks would)."""
+
+    def __init__(self, blocks):
+        self.blocks, self.calls, self.requested = blocks, 0, None
+
+    def __call__(self):
+        self.calls += 1
+        if self.calls > self.blocks:
+            self.requested = "SIGINT"
+        return self.requested is not None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return None
+
+
+def test_an_interrupted_run_with_a_record_budget_ends_with_the_state_it_reached_and_resumes_bit_for_bit(
+        small_scenario, tmp_path, monkeypatch):
+    from railrough.orchestrator.app import runner
+    from railrough.orchestrator.app.runner import resume, run
+
+    scen = tmp_path / "s.toml"
+    scen.write_text(small_scenario(seed=2, passages=40 * 250.0, block=250.0, record_blocks=4))
+    whole = tmp_path / "whole"
+    assert run(scen, whole, backend="local", quiet=True, plots=False)["finished"]
+    out = tmp_path / "o"
+    with monkeypatch.context() as m:
+        m.setattr(runner, "stop_signals", lambda *a, **k: _StopAfter(13))
+        assert run(scen, out, backend="local", quiet=True, plots=False)["interrupted"] == "SIGINT"
+    with xr.open_dataset(out / "results.nc") as ds:
+        assert ds["block"].values.tolist() == [0, 10, 13]  # the kept block and the one the run reached
+    assert resume(out, quiet=True, plots=False)["finished"]
+    with xr.open_dataset(out / "results.nc") as a, xr.open_dataset(whole / "results.nc") as b:
+        assert a["block"].values.tolist() == [0, 10, 20, 30, 40]
+        for name in ("roughness", "wear", "band_level", "passages", "block"):
+            np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+    assert (out / "records.bin").read_bytes() == (whole / "records.bin").read_bytes()

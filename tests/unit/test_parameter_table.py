@@ -107,3 +107,36 @@ def test_upper_limits_where_physics_has_them():
                         ("sleeper.spacing_m", 50.0)):
         with pytest.raises(ValueError, match=key.replace(".", r"\.")):
             load_parameters(overrides={key: absurd})
+
+
+def test_every_range_says_why():
+    numbers = [d for d in table.ALL if d.kind in ("real", "integer", "reals")]
+    assert [d.key for d in numbers if len(d.why) < 10] == []
+    assert all(d.why in table.reference_markdown() for d in numbers)
+
+
+@settings(max_examples=4 * (settings.default.max_examples // 100), deadline=None)
+@given(st.floats(min_value=0.0, max_value=math.log10(150.0)))
+def test_a_speed_inside_its_range_is_served_in_bounded_time(log_speed):
+    """The speed range is the one the wavenumber quadrature serves: its lower bound and any speed above reach
+    the tolerance in well under a second on Table 1 (0.001 m/s took 165 s)."""
+    import time
+    import warnings
+
+    from railrough.components.interaction import WheelTrackInteraction
+
+    for speed in (1.0, 10.0 ** log_speed):  # the bound, and one drawn inside the range
+        start = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # the quadrature's "did not reach tol" is an error here
+            WheelTrackInteraction(load_parameters(overrides={"operation.speed_m_s": speed}))
+        assert time.perf_counter() - start < 10.0, speed
+    with pytest.raises(ValueError, match=r"operation\.speed_m_s = 0\.5: outside the allowed range \[1, 150\]"):
+        load_parameters(overrides={"operation.speed_m_s": 0.5})
+
+
+def test_an_undamped_track_is_refused_with_the_reason():
+    with pytest.raises(ValueError, match="an undamped track, whose Bloch waves' poles lie on the real wavenumber "
+                                         "axis"):
+        load_parameters(overrides={"rail.loss_factor": 0.0, "pad.loss_factor": 0.0, "ballast.loss_factor": 0.0})
+    load_parameters(overrides={"rail.loss_factor": 0.0, "pad.loss_factor": 0.0})  # one loss is enough

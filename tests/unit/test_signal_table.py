@@ -109,7 +109,7 @@ def test_no_zero_means_not_given():
     track = _slave("TrackDynamics")
     track._scalars["speed_m_s"] = 0.0
     track._unchecked = True
-    with pytest.raises(ValueError, match=r"input speed_m_s = 0.0 m/s: outside the allowed range \(0, 150\]"):
+    with pytest.raises(ValueError, match=r"input speed_m_s = 0.0 m/s: outside the allowed range \[1, 150\]"):
         track.check_inputs()
     contact = _slave("ContactWear")
     contact.static_load[1] = 0.0

@@ -14,7 +14,7 @@ def test_vehicle_broadcasts_and_names_what_is_out_of_range():
     with pytest.raises(ValueError) as err:
         Vehicle.of(2, **{**BASE, "speed_m_s": 400.0, "creepage_long": [0.001, 3.0], "static_load_N": [1, 2, 3]})
     text = str(err.value)
-    assert "speed_m_s = 400.0: outside the allowed range (0, 150]" in text
+    assert "speed_m_s = 400.0: outside the allowed range [1, 150]" in text
     assert "creepage_long[2] = 3.0: outside the allowed range [-1, 1]" in text
     assert "static_load_N: 3 values for 2 wheel(s)" in text
 
