@@ -23,6 +23,7 @@ co-simulation master may import it to check a scenario before any work.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from itertools import groupby
 from typing import Any, Iterable
@@ -51,6 +52,10 @@ def shown(text: Any) -> str:
     """
     text = str(text)
     return text if text.isprintable() else repr(text)
+
+
+#: A mathematical symbol in a description (k_p, E, mu, xi, ...), left out of :attr:`Declaration.short`.
+_SYMBOL = re.compile(r"^(?:[A-Z]|[a-z]_[A-Za-z]+|[A-Z]_[a-z]+|mu|xi|eta|phi|kappa|c|2b)$")
 
 
 def _interval(text: str) -> tuple[float, float, bool, bool]:
@@ -97,6 +102,9 @@ class Declaration:
         Why the range of a number is what it is: what the model serves
         there, and why not beyond (every number has one; ``docs/parameters.md``
         shows it).
+    label : str
+        A short name for an axis or a legend ("pad stiffness"), when the
+        start of the description is not one (:attr:`short`).
     """
 
     key: str
@@ -109,6 +117,7 @@ class Declaration:
     choices: tuple[str, ...] = ()
     fmu_name: str = ""
     why: str = ""
+    label: str = ""
 
     @property
     def section(self) -> str:
@@ -117,6 +126,15 @@ class Declaration:
     @property
     def name(self) -> str:
         return self.key.rpartition(".")[2]
+
+    @property
+    def short(self) -> str:
+        """A short name for an axis or a legend: :attr:`label`, else the description up to its first clause,
+        without its mathematical symbols ("rail pad stiffness k_p" -> "rail pad stiffness")."""
+        if self.label:
+            return self.label
+        text = re.split(r" \(|;|: |, ", self.description)[0]
+        return " ".join(w for w in text.split() if not _SYMBOL.match(w))
 
     @property
     def fmi(self) -> str:
@@ -306,30 +324,30 @@ PHYSICS: tuple[Declaration, ...] = (
     D("sleeper.mass_kg", "real", 162.0, "kg", "[1, 2000]", "sleeper mass M_s (half a sleeper per rail)", TABLE1, why="from a light steel sleeper's half to a slab's share"),
     D("sleeper.spacing_m", "real", 0.6, "m", "[0.2, 2]", "sleeper spacing L, the period of the grid", TABLE1, why="from closely spaced fastenings to girders 2 m apart; the bay is the grid's period"),
     D("ballast.stiffness_N_m", "real", 5.0e7, "N/m", "[1e5, 1e10]", "ballast stiffness k_b under one sleeper",
-      TABLE1, why='from a soft subgrade to a slab'),
+      TABLE1, why='from a soft subgrade to a slab', label='ballast stiffness'),
     D("ballast.loss_factor", "real", 1.0, "1", "[0, 2]", "ballast loss factor", TABLE1, why='from undamped to twice the stiffness (ballast: about 1)'),
     D("damping.model", "choice", "hysteretic", "1", "",
       "damping model: hysteretic eta sgn(omega) (the paper's) or viscous dashpots with the same loss at "
       "reference_frequency_Hz", "paper Sec. 2", choices=("hysteretic", "viscous")),
     D("damping.reference_frequency_Hz", "real", 100.0, "Hz", "[1, 10000]",
-      "frequency at which the viscous model has the loss factors' loss", RAILROUGH, why='the frequencies of wheel/rail dynamics and rolling noise'),
+      "frequency at which the viscous model has the loss factors' loss", RAILROUGH, why='the frequencies of wheel/rail dynamics and rolling noise', label='damping reference frequency'),
     D("wheel.static_load_N", "real", 1.0e5, "N", "(0, 500000]", "static wheel load W", TABLE1, why='any load up to 50 t a wheel (the heaviest axle loads are 35 to 40 t)'),
     D("wheel.mass_kg", "real", 1350.0, "kg", "[10, 10000]", "wheel mass M (rigid)", TABLE1, why='from a light wheel to a wheelset and axle box and more'),
     D("wheel.radius_m", "real", 0.575, "m", "[0.2, 1.5]", "wheel rolling radius R", TABLE1, why='from small bogie wheels to the largest locomotive wheels'),
     D("contact.stiffness_N_m", "real", 1.4e9, "N/m", "[1e7, 1e11]", "linearised Hertzian contact stiffness k_H",
       TABLE1, why="linearised Hertz stiffnesses from soft wheels to far stiffer than steel's"),
     D("contact.width_m", "real", 0.016, "m", "[0.001, 0.1]", "contact patch width 2b transverse to the rail",
-      TABLE1, why='from a narrow running band to the whole rail head'),
+      TABLE1, why='from a narrow running band to the whole rail head', label='contact patch width'),
     D("contact.friction_coefficient", "real", 0.3, "1", "(0, 1]", "coefficient of friction mu", TABLE1, why='positive, and at most 1: more than wheel and rail reach (dry steel: 0.3 to 0.6)'),
     D("contact.wear_constant_kg_N_m", "real", 2.5e-9, "kg/(N.m)", "[0, 1e-6]",
-      "wear coefficient K of the frictional-work model", TABLE1, why="from no wear to 400 times Table 1's"),
-    D("contact.creepage_long", "real", 0.001, "1", "[-1, 1]", "longitudinal creepage xi of every wheel", TABLE1, why='a slip velocity over the rolling speed: 1 is sliding at the rolling speed'),
+      "wear coefficient K of the frictional-work model", TABLE1, why="from no wear to 400 times Table 1's", label='wear coefficient'),
+    D("contact.creepage_long", "real", 0.001, "1", "[-1, 1]", "longitudinal creepage xi of every wheel", TABLE1, why='a slip velocity over the rolling speed: 1 is sliding at the rolling speed', label='longitudinal creepage'),
     D("contact.creepage_lat", "real", 0.0, "1", "[-1, 1]", "lateral creepage eta of every wheel (FASTSIM)",
-      RAILROUGH, why='a slip velocity over the rolling speed: 1 is sliding at the rolling speed'),
+      RAILROUGH, why='a slip velocity over the rolling speed: 1 is sliding at the rolling speed', label='lateral creepage'),
     D("contact.spin_1_m", "real", 0.0, "1/m", "[-20, 20]", "spin creepage phi of every wheel (FASTSIM)",
-      RAILROUGH, why='phi = sin(contact angle) / wheel radius: at most 5 1/m for the smallest wheel, 20 with margin'),
+      RAILROUGH, why='phi = sin(contact angle) / wheel radius: at most 5 1/m for the smallest wheel, 20 with margin', label='spin creepage'),
     D("contact.transverse_radius_m", "real", 1.55, "m", "[0.05, 100]",
-      "transverse radius of the rail head for the 3D (FASTSIM) patch", "paper Sec. 3.3", why="from a gauge corner's 5 cm to a nearly flat head"),
+      "transverse radius of the rail head for the 3D (FASTSIM) patch", "paper Sec. 3.3", why="from a gauge corner's 5 cm to a nearly flat head", label='rail head transverse radius'),
     D("contact.poisson_ratio", "real", 0.0, "1", "[0, 0.5)",
       "Poisson's ratio for contact; 0: derived from the rail's E and G, nu = E/(2G) - 1", RAILROUGH, why='solids, up to but not reaching the incompressible 0.5, where E* has no meaning'),
     D("contact.model", "choice", "carter", "1", "",
@@ -340,13 +358,13 @@ PHYSICS: tuple[Declaration, ...] = (
           "orders of magnitude (Table 1: 0.2 s at 0.1 m/s, 16 s at 0.002 m/s, 165 s at 0.001 m/s, with its "
           "tolerance unreached below) and no train wears rails there"),
     D("operation.wheel_offsets_m", "reals", [0.0], "m", "[0, 1000]",
-      "offset of each wheel behind the first one along the train (first 0, increasing)", "paper Sec. 4.3", why='within a train of 1 km'),
+      "offset of each wheel behind the first one along the train (first 0, increasing)", "paper Sec. 4.3", why='within a train of 1 km', label='wheel offsets'),
     D("numerics.grid_points", "integer", 600, "1", "[16, 100000]",
       "points N per sleeper bay (x = 0 above a sleeper); structural in the FMUs", NUMERICAL, why="from 16 points (7 harmonics) to 6 um spacing on Table 1's bay, far under any contact patch"),
     D("numerics.min_wavelength_m", "real", 0.005, "m", "[0.0001, 2]",
-      "shortest roughness and force wavelength kept in the wheel/track interaction (harmonics of L)", NUMERICAL, why='from 0.1 mm, under any contact patch, to the longest bay'),
+      "shortest roughness and force wavelength kept in the wheel/track interaction (harmonics of L)", NUMERICAL, why='from 0.1 mm, under any contact patch, to the longest bay', label='shortest wavelength'),
     D("numerics.quadrature_tol", "real", 1.0e-7, "1", "[1e-13, 0.01]",
-      "relative tolerance of the adaptive wavenumber quadrature of the moving-load coefficients", NUMERICAL, why="from near double precision's round-off to 1 %"),
+      "relative tolerance of the adaptive wavenumber quadrature of the moving-load coefficients", NUMERICAL, why="from near double precision's round-off to 1 %", label='quadrature tolerance'),
 )
 
 #: The co-simulation settings of the ``[run]`` section.
@@ -362,9 +380,9 @@ RUN: tuple[Declaration, ...] = (
     D("run.adaptive", "boolean", False, "1", "", "adapt the block size to limit the profile change per block",
       RAILROUGH),
     D("run.max_change_m", "real", 1.0e-7, "m", "(0, 0.001]", "adaptive: the largest profile change per block",
-      RAILROUGH, why="positive, and at most the 1 mm bound of a profile's heights"),
-    D("run.min_block", "real", 1.0, "1", "(0, 1e12]", "adaptive: the smallest block", RAILROUGH, why=_COUNT),
-    D("run.max_block", "real", 100_000.0, "1", "(0, 1e12]", "adaptive: the largest block", RAILROUGH, why=_COUNT),
+      RAILROUGH, why="positive, and at most the 1 mm bound of a profile's heights", label='largest profile change per block'),
+    D("run.min_block", "real", 1.0, "1", "(0, 1e12]", "adaptive: the smallest block", RAILROUGH, why=_COUNT, label='smallest block'),
+    D("run.max_block", "real", 100_000.0, "1", "(0, 1e12]", "adaptive: the largest block", RAILROUGH, why=_COUNT, label='largest block'),
     D("run.checkpoint_every", "integer", 0, "1", "[0, 1000000000]",
       "blocks between checkpoints (0: by time only, run.checkpoint_seconds)", RAILROUGH,
       why="0 (by time only) or any count of blocks"),
@@ -373,7 +391,7 @@ RUN: tuple[Declaration, ...] = (
       RAILROUGH, why="0 (by blocks only) up to 11 days"),
     D("run.step_timeout_s", "real", 1800.0, "s", "[0, 1e7]",
       "a block that takes longer (an FMU that hangs) stops the run, which then resumes from its last "
-      "checkpoint; 0: no limit", RAILROUGH, why="0 (no limit) up to 4 months"),
+      "checkpoint; 0: no limit", RAILROUGH, why="0 (no limit) up to 4 months", label='step timeout'),
     D("run.order", "names", [], "1", "",
       "Gauss-Seidel: the order in which the components step; empty: derived from the connections and "
       "the FMUs' output dependencies", RAILROUGH),
@@ -381,7 +399,7 @@ RUN: tuple[Declaration, ...] = (
       "the most blocks the results keep: every block while a run has no more, else the block that ends in "
       "each 1/record_blocks of run.passages, and the last (a run folder's size is bounded by it)", RAILROUGH,
       why="at least the first and the last block; on Table 1's grid a block's record is 12 kB in the record "
-          "log and as much in results.nc, so the default keeps a run folder under about 30 MB"),
+          "log and as much in results.nc, so the default keeps a run folder under about 30 MB", label='blocks kept'),
     D("run.monitor", "names", ["store.roughness"], "1", "",
       "adaptive: the variables (component.variable, arrays by their name) whose change per block is limited",
       RAILROUGH),
@@ -398,12 +416,12 @@ RUN: tuple[Declaration, ...] = (
       "kind csv: profile file, one column of N heights [m] or columns x_m, roughness_m", RAILROUGH,
       fmu_name="initial.file"),
     D("run.initial.seed", "integer", 0, "1", "[0, 9.2e18]", "kind random: seed of the random profile", RAILROUGH,
-      fmu_name="initial.seed", why="numpy's seeds: non-negative 64-bit integers"),
+      fmu_name="initial.seed", why="numpy's seeds: non-negative 64-bit integers", label='seed of the random profile'),
     D("run.initial.level_offset_dB", "real", 0.0, "dB", "[-100, 20]",
       "kind random: band levels = the ISO 3095 limit + this offset", RAILROUGH, fmu_name="initial.level_offset_dB",
       why="from round-off levels to 20 dB over the limit, where the highest point stays under half the 1 mm "
           "bound of a profile (at 0 dB: 0.03 mm at most over 2,000 seeds on Table 1's bay, 0.044 mm on a 2 m "
-          "one)"),
+          "one)", label="random profile's level over the ISO 3095 limit"),
     D("run.traffic.timetable", "path", "", "1", "",
       "vehicles over the passages (CSV: passages, then any of "
       + ", ".join(s.name + ("[w]" if s.per_wheel else "") for s in _signals.vehicle_signals())

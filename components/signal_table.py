@@ -205,7 +205,7 @@ SIGNALS: tuple[Signal, ...] = (
       result="band_wavelength", kind="calculated"),
     S("band_limit", "dB", "band", STORE, (), "ISO 3095 limit in " + _BAND + " (NaN: none)", result="band_limit",
       kind="calculated"),
-    S("wavenumber", "1/m", "harmonic", STORE, (), "wavenumber 2 pi n / L of harmonic {n} (rad/m)",
+    S("wavenumber", "1/m", "harmonic", STORE, (), "wavenumber n / L of harmonic {n} (cycles per metre)",
       result="wavenumber", kind="calculated"),
     S("sleeper.spacing_m", "m", "scalar", STORE, (), "the period L of the profile", result="period",
       kind="parameter"),

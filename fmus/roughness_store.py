@@ -73,7 +73,7 @@ class RoughnessStore(RailroughSlave):
         self.band_centre[:] = rg.band_centre(self.bands)
         self.band_wavelength[:] = rg.nominal_wavelength_cm(self.bands) / 100.0
         self.band_limit[:] = rg.iso3095_limit_for_bands(self.bands)
-        self.wavenumber[:] = 2.0 * np.pi * np.arange(1, self.GRID_POINTS // 2 + 1) / self.state.length_m
+        self.wavenumber[:] = np.arange(1, self.GRID_POINTS // 2 + 1) / self.state.length_m
 
     def compute(self) -> None:
         s = self.state

@@ -55,7 +55,7 @@ from ..cosim.observers import MASTER_FIELDS
 from ..cosim.records import RecordLog
 from .style import EARLIER, LIMIT, PAGE, SINGLE, WIDE, pyplot, save_png, wavelength_axis
 
-__all__ = ["write_results", "final_figures", "write_netcdf", "write_csv", "write_plots", "write_report", "report_figure",
+__all__ = ["write_results", "final_figures", "write_netcdf", "define", "COORDINATES", "write_csv", "write_plots", "write_report", "report_figure",
            "band_wavelengths_cm", "band_columns", "ROLES", "PLOTS"]
 
 #: The master's fields of every record (FMI time counts vehicle passages) -> (field, netCDF variable, unit,
@@ -96,12 +96,14 @@ def band_wavelengths_cm(constants: dict[str, np.ndarray], bands: int) -> np.ndar
     return np.array([float(f"{v * 100.0:.10g}") for v in lam])
 
 
-def band_columns(constants: dict[str, np.ndarray], bands: int) -> list[str]:
-    """The summary column of each band: ``L_40cm_dB`` ... (``L_band<b>_dB`` without nominal wavelengths)."""
+def band_columns(constants: dict[str, np.ndarray], bands: int, quantity: str = "L") -> list[str]:
+    """The summary column of each band of a quantity (``L``: the band level): ``L_40cm_dB`` ...
+    (``L_band<b>_dB`` without nominal wavelengths).  Another band quantity names its columns the same way
+    with its own letters (``quantity``)."""
     cm = band_wavelengths_cm(constants, bands)
     if cm is None:
-        return [f"L_band{b}_dB" for b in range(1, bands + 1)]
-    return [f"L_{v:g}cm_dB" for v in cm]
+        return [f"{quantity}_band{b}_dB" for b in range(1, bands + 1)]
+    return [f"{quantity}_{v:g}cm_dB" for v in cm]
 
 
 def _coordinates(log: RecordLog, constants: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -206,6 +208,25 @@ def final_figures(log: RecordLog, constants: dict[str, np.ndarray], last: np.nda
     return out
 
 
+#: The coordinates of results.nc: dimension -> (units, long name).  One wavenumber convention: cycles per
+#: metre (1/m, the inverse wavelength), as the standards name the bands; the harmonic n of the bay is n / L.
+COORDINATES = {"x": ("m", "position in the sleeper bay, x_i = i L / N"),
+               "band": ("1/m", "band centre wavenumber 10^(j/10), cycles per metre (1 / wavelength)"),
+               "harmonic": ("1/m", "wavenumber n / L of the harmonic n, cycles per metre (1 / wavelength)"),
+               "wheel": ("1", "wheel number")}
+
+
+def define(ds, name: str, dims: tuple[str, ...], units: str, long_name: str, dtype: str = "f8"):
+    """A variable of results.nc with its CF attributes: ``units`` and ``long_name`` always, and a variable
+    along ``band`` names ``wavelength_cm`` as its coordinate (the bands by their names).  Every variable is
+    defined so; a new quantity (a band level of another roughness, ...) is one call, then its values."""
+    var = ds.createVariable(name, dtype, dims)
+    var.units, var.long_name = units, long_name
+    if "band" in dims and name != "wavelength_cm" and "wavelength_cm" in ds.variables:
+        var.coordinates = "wavelength_cm"
+    return var
+
+
 def write_netcdf(path: Path, log: RecordLog, constants: dict[str, np.ndarray], parameters: dict[str, Any],
                  settings: dict[str, Any]) -> Path:
     """``results.nc`` from the record log (module notes)."""
@@ -217,62 +238,44 @@ def write_netcdf(path: Path, log: RecordLog, constants: dict[str, np.ndarray], p
     count = log.count
     limit = _limit(log, constants)
     wavelength = band_wavelengths_cm(constants, len(coords["band"])) if "band" in coords else None
-    band_coordinates = {"coordinates": "wavelength_cm"} if wavelength is not None else {}
     with netCDF4.Dataset(tmp, "w", format="NETCDF4") as ds:
         ds.createDimension("block", count)
         for dim, values in coords.items():
             ds.createDimension(dim, len(values))
-        block = ds.createVariable("block", "i8", ("block",))
-        block.units, block.long_name = "1", "block number (0: the initial state)"
-        units = {"x": ("m", "position in the sleeper bay, x_i = i L / N"),
-                 "band": ("1/m", "band centre wavenumber 10^(j/10)"),
-                 "harmonic": ("rad/m", "wavenumber 2 pi n / L"), "wheel": ("1", "wheel number")}
+        block = define(ds, "block", ("block",), "1", "block number (0: the initial state)", "i8")
         for dim, values in coords.items():
-            var = ds.createVariable(dim, "f8" if dim != "wheel" else "i8", (dim,))
-            var[:] = values
-            var.units, var.long_name = units[dim]
+            define(ds, dim, (dim,), *COORDINATES[dim], "f8" if dim != "wheel" else "i8")[:] = values
         if wavelength is not None:
-            var = ds.createVariable("wavelength_cm", "f8", ("band",))
-            var[:] = wavelength
-            var.units, var.long_name = "cm", "nominal wavelength of the band (EN 15610, ISO 3095), its name"
+            define(ds, "wavelength_cm", ("band",), "cm",
+                   "nominal wavelength of the band (EN 15610, ISO 3095), its name")[:] = wavelength
         if limit is not None:
-            var = ds.createVariable("band_limit", "f8", ("band",))
-            var[:] = limit
-            var.units, var.long_name = "dB", "ISO 3095 limit re 1 um (NaN: none)"
-            var.setncatts(band_coordinates)
+            define(ds, "band_limit", ("band",), "dB", "ISO 3095 limit re 1 um (NaN: none)")[:] = limit
         out = {}
         for field, name, unit, long_name in MASTER_VARIABLES:
-            out[field] = ds.createVariable(name, "f8", ("block",))
-            out[field].units, out[field].long_name = unit, long_name
+            out[field] = define(ds, name, ("block",), unit, long_name)
         for role, (name, dim, unit, long_name) in ROLES.items():
             if role in log.fields:
                 dims = ("block",) if dim is None else ("block", dim)
-                out[role] = ds.createVariable(name, "i1" if role in _BOOLEAN else "f8", dims)
-                out[role].units, out[role].long_name = unit, long_name
-                if dim == "band":
-                    out[role].setncatts(band_coordinates)
+                out[role] = define(ds, name, dims, unit, long_name, "i1" if role in _BOOLEAN else "f8")
         for role in _other_roles(log):
             width = log.fields[role]
             dims = ("block",)
             if width > 1:
                 ds.createDimension(f"{role}_index", width)
                 dims = ("block", f"{role}_index")
-            out[role] = ds.createVariable(role, "f8", dims)
-            out[role].long_name = f"{settings.get('sources', {}).get(role, role)} (recorded as it is)"
+            unit = settings.get("units", {}).get(role)
+            out[role] = define(ds, role, dims, unit or "1", f"{settings.get('sources', {}).get(role, role)} "
+                               f"(recorded as it is{'' if unit else '; its FMU declares no unit'})")
         wheels = _wheels(log, settings)
         if wheels:
-            out["wheel_passages"] = ds.createVariable("wheel_passages", "f8", ("block",))
-            out["wheel_passages"].units = "1"
-            out["wheel_passages"].long_name = f"wheel passages so far: vehicle passages x {wheels} wheels"
+            out["wheel_passages"] = define(ds, "wheel_passages", ("block",), "1",
+                                           f"wheel passages so far: vehicle passages x {wheels} wheels")
         if "wear" in log.fields:
-            out["wear_mean"] = ds.createVariable("wear_mean", "f8", ("block",))
-            out["wear_mean"].units, out["wear_mean"].long_name = "m", "mean wear depth per passage"
+            out["wear_mean"] = define(ds, "wear_mean", ("block",), "m", "mean wear depth per passage")
         if limit is not None:
-            out["band_exceedance"] = ds.createVariable("band_exceedance", "f8", ("block", "band"))
-            out["band_exceedance"].units = "dB"
-            out["band_exceedance"].long_name = ("band level minus the ISO 3095 limit "
-                                                "(NaN: no level or no limit in the band)")
-            out["band_exceedance"].setncatts(band_coordinates)
+            out["band_exceedance"] = define(ds, "band_exceedance", ("block", "band"), "dB",
+                                            "band level minus the ISO 3095 limit (NaN: no level or no limit in the "
+                                            "band)")
         for start in range(0, count, CHUNK):
             rows = log.rows(start, start + CHUNK)
             sl = slice(start, start + len(rows))
@@ -374,21 +377,21 @@ def write_plots(directory: Path, log: RecordLog, constants: dict[str, np.ndarray
     if "spectrum_level" in log.fields and "band_level" in log.fields:
         fig, (a1, a2) = plt.subplots(1, 2, figsize=WIDE)
         last = log.rows(count - 1, count)
-        a1.semilogx(coords["harmonic"], log.field(last, "spectrum_level")[0], ".-")
-        a1.set_xlabel("wavenumber (rad/m)")
-        a1.set_ylabel("level 20 lg(|r_n| / 1 µm) (dB)")
-        a1.set_title(f"Harmonic spectrum after {last[0, 0]:.0f} passages")
         x = _band_x(log, constants)
+        a1.plot(100.0 / coords["harmonic"], log.field(last, "spectrum_level")[0], ".-")
+        wavelength_axis(a1, x, label="wavelength L / n of the harmonic (cm)")
+        a1.set_ylabel("level 20 lg(|r_n| / 1 µm) (dB)")
+        a1.set_title(f"Harmonic spectrum after {last[0, 0]:,.0f} passages")
         for k in sorted({1, count // 2, count - 1} - {0}):
             row = log.rows(k, k + 1)
-            a2.plot(x, log.field(row, "band_level")[0], "o-", label=f"{row[0, 0]:.0f} passages")
+            _plot_visible(a2, x, log.field(row, "band_level")[0], "o-", label=f"{row[0, 0]:,.0f} passages")
         limit = _limit(log, constants)
         if limit is not None:
             a2.plot(x, limit, **LIMIT, label="ISO 3095 limit")
         wavelength_axis(a2, x)
         a2.set_ylabel("band level re 1 µm (dB)")
         a2.set_title("One-third-octave band levels")
-        a2.legend()
+        _legend(a2)
         paths.append(save_png(fig, Path(directory) / "spectra.png"))
     return paths
 
@@ -428,6 +431,22 @@ def _exceedance_text(levels: np.ndarray, limit: np.ndarray | None, cm: np.ndarra
     return f"below the ISO 3095 limit in every band, closest {-worst[0]:.1f} dB under at {cm[where[0]]:g} cm"
 
 
+def _plot_visible(ax, x, y, fmt: str, **style) -> bool:
+    """Plot ``y`` over ``x`` where it has a value; nothing (and no legend entry) where it has none.  True: it
+    had none."""
+    y = np.asarray(y, dtype=float)
+    if not np.any(np.isfinite(y)):
+        return True
+    ax.plot(x, y, fmt, **style)
+    return False
+
+
+def _legend(ax) -> None:
+    """A legend of the lines drawn (none without a line)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend()
+
+
 def report_figure(log: RecordLog, constants: dict[str, np.ndarray], settings: dict[str, Any]):
     """The one-page report of a run (module notes) as a matplotlib figure of four axes.
 
@@ -454,23 +473,29 @@ def report_figure(log: RecordLog, constants: dict[str, np.ndarray], settings: di
     a_profile.set_title("(a) Rail profile")
     a_profile.legend()
 
+    bands_cm = _band_x(log, constants) if "band_level" in log.fields else None
     if "spectrum_level" in log.fields:
-        k = coords["harmonic"]
+        # (b) and (c) share one axis: wavelength decreasing to the right, ticked at the bands' nominal wavelengths.
+        lam = 100.0 / coords["harmonic"]
         initial, final = log.field(first, "spectrum_level")[0], log.field(last, "spectrum_level")[0]
-        a_spectrum.semilogx(k, initial, ".", **EARLIER, label="initial")
-        a_spectrum.semilogx(k, final, ".-", color="k", label=f"after {passages:,.0f} passages")
+        none = _plot_visible(a_spectrum, lam, initial, ".", label="initial", **EARLIER)
+        _plot_visible(a_spectrum, lam, final, ".-", color="k", label=f"after {passages:,.0f} passages")
         _level_view(a_spectrum, initial, final)
-        a_spectrum.legend()
-    a_spectrum.set_xlabel("wavenumber 2 π n / L (rad/m)")
+        wavelength_axis(a_spectrum, bands_cm if bands_cm is not None else lam[::max(1, lam.size // 12)],
+                        label="wavelength L / n of the harmonic (cm)")
+        _legend(a_spectrum)
+        a_spectrum.set_title("(b) Harmonic spectrum" + ("\nthe initial profile has no level: no roughness" if none
+                                                        else ""))
+    else:
+        a_spectrum.set_title("(b) Harmonic spectrum")
     a_spectrum.set_ylabel("level 20 lg(|r_n| / 1 µm) (dB)")
-    a_spectrum.set_title("(b) Harmonic spectrum")
 
-    if "band_level" in log.fields:
-        x = _band_x(log, constants)
+    if bands_cm is not None:
+        x = bands_cm
         limit = _limit(log, constants)
         initial, final = log.field(first, "band_level")[0], log.field(last, "band_level")[0]
-        a_bands.plot(x, initial, "o-", **EARLIER, label="initial")
-        a_bands.plot(x, final, "o-", color="k", label=f"after {passages:,.0f} passages")
+        none = _plot_visible(a_bands, x, initial, "o-", label="initial", **EARLIER)
+        _plot_visible(a_bands, x, final, "o-", color="k", label=f"after {passages:,.0f} passages")
         if limit is not None:
             a_bands.plot(x, limit, **LIMIT, label="ISO 3095 limit")
         _level_view(a_bands, initial, final, limit if limit is not None else final)
@@ -478,9 +503,9 @@ def report_figure(log: RecordLog, constants: dict[str, np.ndarray], settings: di
         missing = ", ".join(f"{v:g}" for v in x[np.isnan(final)])
         if missing:
             a_bands.set_xlabel(f"{a_bands.get_xlabel()}\nno level (no harmonic of the grid, or no roughness): "
-                               f"{missing} cm")
+                               f"{missing} cm" + ("; the initial profile has none" if none else ""))
         a_bands.set_title(f"(c) Band levels against the ISO 3095 limit\n{_exceedance_text(final, limit, x)}")
-        a_bands.legend()
+        _legend(a_bands)
     a_bands.set_ylabel("band level re 1 µm (dB)")
 
     n, rms = _rms_history(log)
@@ -493,7 +518,8 @@ def report_figure(log: RecordLog, constants: dict[str, np.ndarray], settings: di
 
     status = settings.get("status", "finished")
     speed = log.field(last, "speed_m_s")[0, 0] if "speed_m_s" in log.fields else np.nan
-    title = f"railrough {settings.get('railrough', '')}: {passages:,.0f} passages in {count - 1} blocks"
+    blocks = int(_block_numbers(log, last, count - 1)[0])
+    title = f"railrough {settings.get('railrough', '')}: {passages:,.0f} passages in {blocks} blocks"
     if np.isfinite(speed):
         title += f", last block at {speed:g} m/s"
     if status != "finished":

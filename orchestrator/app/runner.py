@@ -156,7 +156,8 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
 
 
 def _settings(master: Master, info: dict[str, Any], status: str) -> dict[str, Any]:
-    return {**master.system.settings(), "backend": info["backend"], "notices": master.notices, "status": status}
+    return {**master.system.settings(), "backend": info["backend"], "notices": master.notices, "status": status,
+            "sources": master.recorder.sources, "units": master.recorder.units}
 
 
 def _save(master: Master, out: Path, info: dict[str, Any], status: str, plots: bool, parameters: bool,

@@ -16,7 +16,7 @@ import os
 from pathlib import Path
 
 __all__ = ["STYLE", "SINGLE", "DOUBLE", "WIDE", "PAGE", "DPI", "LIMIT", "EARLIER", "ARROW", "pyplot", "save_png",
-           "wavelength_axis"]
+           "wavelength_axis", "MAX_LABELS", "NOTE", "MARK", "OVER"]
 
 #: matplotlib rcParams of every figure.
 STYLE: dict[str, object] = {
@@ -49,8 +49,13 @@ DPI = 120
 LIMIT = {"color": "tab:red", "linewidth": 1.8}
 #: Line of an earlier state (the initial profile, spectrum or band levels) behind the current one.
 EARLIER = {"color": "0.6", "linewidth": 0.8}
-#: Arrow of an annotation that points at a feature (``arrowprops``).
+#: Arrow of an annotation that points at a feature (``arrowprops``), and its text.
 ARROW = {"arrowstyle": "->", "linewidth": 0.8}
+NOTE = {"fontsize": "x-small", "ha": "center"}
+#: A line that marks a place on an axis (a resonance's wavenumber) among the results' lines.
+MARK = {"color": "tab:red", "linewidth": 1.0, "linestyle": (0, (4, 2)), "zorder": 0}
+#: A curve drawn again over another it equals (open markers, no line).
+OVER = {"linestyle": "none", "marker": "o", "markersize": 4, "markerfacecolor": "none", "markevery": 3}
 
 
 def pyplot():
@@ -75,24 +80,32 @@ def save_png(fig, path: Path) -> Path:
     return path
 
 
-def wavelength_axis(ax, wavelengths_cm) -> None:
+#: The most labelled ticks of a wavelength axis: beyond, every other band is labelled (the R5 series of
+#: nominal wavelengths, 63, 40, 25, 16, 10 ... cm), the others ticked.
+MAX_LABELS = 14
+
+
+def wavelength_axis(ax, wavelengths_cm, label: str = "one-third-octave band, nominal wavelength (cm)") -> None:
     """A logarithmic wavelength axis, long wavelengths left, ticked at the bands' nominal wavelengths.
 
     Parameters
     ----------
     ax : matplotlib Axes
     wavelengths_cm : sequence of float
-        The nominal wavelengths of the bands shown [cm]; each is a tick labelled as the standards
-        name it (40, 31.5, ... 0.315).
+        The nominal wavelengths of the bands shown [cm]; each is a tick, labelled as the standards
+        name it (40, 31.5, ... 0.315), every other one when there are more than :data:`MAX_LABELS`.
+    label : str
+        The axis label (the harmonic spectrum of a report shares the band panel's axis).
     """
-    from matplotlib.ticker import NullFormatter, NullLocator
+    from matplotlib.ticker import FixedLocator, NullFormatter
 
-    ticks = sorted({float(v) for v in wavelengths_cm if v > 0})
+    ticks = sorted({float(v) for v in wavelengths_cm if v > 0}, reverse=True)
+    step = 1 if len(ticks) <= MAX_LABELS else 2
     ax.set_xscale("log")
-    ax.xaxis.set_minor_locator(NullLocator())
+    ax.set_xticks(ticks[::step])
+    ax.set_xticklabels([f"{v:g}" for v in ticks[::step]], rotation=0 if step > 1 else 90)
+    ax.xaxis.set_minor_locator(FixedLocator([v for i, v in enumerate(ticks) if i % step]))
     ax.xaxis.set_minor_formatter(NullFormatter())
-    ax.set_xticks(ticks)
-    ax.set_xticklabels([f"{v:g}" for v in ticks], rotation=90)
     if ticks:
-        ax.set_xlim(ticks[-1] * 1.12, ticks[0] / 1.12)
-    ax.set_xlabel("one-third-octave band, nominal wavelength (cm)")
+        ax.set_xlim(ticks[0] * 1.12, ticks[-1] / 1.12)
+    ax.set_xlabel(label)

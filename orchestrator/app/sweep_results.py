@@ -30,6 +30,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import os
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -38,7 +39,7 @@ import numpy as np
 
 import railrough
 
-__all__ = ["combine", "write_results", "quantity_values", "VARIABLES"]
+__all__ = ["combine", "write_results", "quantity_values", "sweep_figure", "key_scale", "value_text", "VARIABLES"]
 
 #: Per-case variables taken from the last block of each case's results.nc.
 VARIABLES = ("roughness", "spectrum_level", "band_level", "band_exceedance", "rms", "passages")
@@ -68,6 +69,32 @@ def _coordinate(values: Sequence[Any]) -> np.ndarray:
     if all(isinstance(v, str) for v in values):
         return np.array(values, dtype=object)
     return np.array([json.dumps(v) for v in values], dtype=object)
+
+
+#: The attributes of the coordinate ``case``.
+CASE_ATTRIBUTES = {"long_name": "the case's run folder (case_000, ...)"}
+
+
+def _attributes(present: Sequence, name: str) -> dict[str, str]:
+    """The CF attributes (units, long_name) of a coordinate as the cases' results give them."""
+    for ds in present:
+        if name in ds.coords:
+            return {k: v for k, v in ds[name].attrs.items() if k in ("units", "long_name")}
+    return {}
+
+
+def _key_attributes(key: str) -> dict[str, str]:
+    """The CF attributes of a swept key's coordinate: its unit and meaning from the parameter table."""
+    from railrough.components import parameter_table as table
+
+    try:
+        d = table.by_key(key)
+    except KeyError:
+        return {"long_name": f"{key} (the swept value)"}
+    attrs = {"long_name": f"{d.description} ({key})"}
+    if d.kind in ("real", "integer", "reals"):
+        attrs["units"] = d.unit
+    return attrs
 
 
 def _max_exceedance(exceedance: np.ndarray, cm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -130,20 +157,23 @@ def combine(sweep, plans: Sequence, reports: Mapping[str, Mapping[str, Any]]):
         data_vars["band_limit"] = (["band"], np.array([limit.get(b, np.nan) for b in axes["band"]]),
                                    {"units": "dB", "long_name": "ISO 3095 limit"})
     names = np.array([p.name for p in plans], dtype=object).reshape(shape)
-    data_vars["status"] = (case_dims, np.array([status[p.name] for p in plans], dtype=object).reshape(shape))
-    data_vars["error"] = (case_dims, np.array([errors[p.name] for p in plans], dtype=object).reshape(shape))
-    coords: dict[str, Any] = {d: (d, v) for d, v in axes.items()}
+    data_vars["status"] = (case_dims, np.array([status[p.name] for p in plans], dtype=object).reshape(shape),
+                           {"long_name": "the case's end: finished or failed"})
+    data_vars["error"] = (case_dims, np.array([errors[p.name] for p in plans], dtype=object).reshape(shape),
+                          {"long_name": "why the case failed (empty: it finished)"})
+    coords: dict[str, Any] = {d: (d, v, _attributes(present, d)) for d, v in axes.items()}
     if "band" in axes:
         coords["wavelength_cm"] = ("band", band_cm, {"units": "cm", "long_name": "nominal wavelength of the band"})
     if sweep.mode == "grid":
         for axis, key in enumerate(sweep.keys):
             along = [np.ravel_multi_index(tuple(j if a == axis else 0 for a in range(len(shape))), shape)
                      for j in range(shape[axis])]
-            coords[key] = (key, _coordinate([plans[i].coords[key] for i in along]))
-        coords["case"] = (case_dims, names)
+            coords[key] = (key, _coordinate([plans[i].coords[key] for i in along]), _key_attributes(key))
+        coords["case"] = (case_dims, names, CASE_ATTRIBUTES)
     else:
-        coords["case"] = ("case", names.ravel())
-        coords.update({k: ("case", _coordinate([p.coords[k] for p in plans])) for k in sweep.keys})
+        coords["case"] = ("case", names.ravel(), CASE_ATTRIBUTES)
+        coords.update({k: ("case", _coordinate([p.coords[k] for p in plans]), _key_attributes(k))
+                       for k in sweep.keys})
     attrs = {"railrough_version": railrough.__version__, "sweep": str(sweep.source.resolve()),
              "mode": sweep.mode, "keys": json.dumps(list(sweep.keys)), "base": sweep.base_name,
              "backend": sweep.backend, "failed_cases": int(sum(s != "finished" for s in status.values()))}
@@ -198,7 +228,7 @@ def quantity_values(ds, quantity: str) -> tuple[np.ndarray, str]:
     if quantity == "max_exceedance":
         if "max_exceedance_dB" not in ds:
             raise ValueError("no case has band levels against the ISO 3095 limit")
-        return ds["max_exceedance_dB"].values, "largest band level above the ISO 3095 limit (dB)"
+        return ds["max_exceedance_dB"].values, f"worst band: level minus the ISO 3095 limit (dB){UNDER}"
     name, _, rest = quantity.partition("@")
     wavelength = float(rest.removesuffix("cm"))
     if name not in ds or "wavelength_cm" not in ds.coords:
@@ -207,12 +237,56 @@ def quantity_values(ds, quantity: str) -> tuple[np.ndarray, str]:
     hit = np.flatnonzero(np.isclose(cm, wavelength, rtol=1e-9, atol=0.0))
     if hit.size != 1:
         raise ValueError(f"no band of {wavelength:g} cm; the bands are {', '.join(f'{c:g}' for c in cm)} cm")
-    label = "band level re 1 µm" if name == "band_level" else "band level above the ISO 3095 limit"
-    return ds[name].isel(band=int(hit[0])).values, f"{wavelength:g} cm {label} (dB)"
+    label = ("band level re 1 µm (dB)" if name == "band_level" else
+             f"band level minus the ISO 3095 limit (dB){UNDER}")
+    return ds[name].isel(band=int(hit[0])).values, f"{wavelength:g} cm {label}"
 
 
-def _label(value: Any) -> str:
-    return f"{value:g}" if isinstance(value, float) else str(value)
+#: What the axis of a level against the ISO 3095 limit says of its sign.
+UNDER = "; negative: under it"
+#: The titles of the plot quantities.
+TITLES = {"rms": "rms roughness", "max_exceedance": "worst band against the ISO 3095 limit",
+          "band_level": "band level", "band_exceedance": "band level against the ISO 3095 limit"}
+#: Units whose values an axis shows with an SI prefix (N/m -> MN/m), and the prefixes.
+_PREFIXED = ("N/m", "N", "Pa", "Hz", "W")
+_PREFIXES = {-9: "n", -6: "µ", -3: "m", 0: "", 3: "k", 6: "M", 9: "G", 12: "T"}
+
+
+def key_scale(key: str, values: Sequence[Any]) -> tuple[str, str, float]:
+    """How a swept key is shown: its short name (parameter table), the unit with the SI prefix that suits its
+    ``values`` (the smallest of them 1 or more: MN/m for 7e7 N/m; mm for lengths under 10 cm) and the factor to
+    that unit."""
+    from railrough.components import parameter_table as table
+
+    try:
+        d = table.by_key(key)
+    except KeyError:
+        return key, "", 1.0
+    numbers = [abs(float(v)) for v in values if isinstance(v, (int, float)) and not isinstance(v, bool) and v]
+    unit = "" if d.unit == "1" else d.unit
+    if not numbers or d.kind not in ("real", "integer", "reals"):
+        return d.short, unit, 1.0
+    least = min(numbers)
+    if unit in _PREFIXED:
+        power = max(-9, min(12, 3 * math.floor(math.log10(least) / 3)))
+        return d.short, f"{_PREFIXES[power]}{unit}", 10.0 ** -power
+    if unit == "m" and max(numbers) < 0.1:
+        return d.short, "mm", 1e3
+    return d.short, unit, 1.0
+
+
+def value_text(key: str, value: Any) -> str:
+    """A swept value as a legend shows it: the key's short name and the value in the unit that suits it
+    ("rail pad stiffness 70 MN/m")."""
+    name, unit, scale = key_scale(key, [value])
+    return f"{name} {_label(value, scale, unit)}"
+
+
+def _label(value: Any, scale: float = 1.0, unit: str = "") -> str:
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        text = f"{float(value) * scale:.4g}" if isinstance(value, float) or scale != 1.0 else str(value)
+        return f"{text} {unit}".strip()
+    return str(value)
 
 
 def _numeric(values: Sequence[Any]) -> bool:
@@ -220,7 +294,15 @@ def _numeric(values: Sequence[Any]) -> bool:
 
 
 def _plot(ds, sweep, plans: Sequence, path: Path) -> None:
-    from .style import SINGLE, pyplot, save_png
+    from .style import save_png
+
+    save_png(sweep_figure(ds, sweep, plans), path)
+
+
+def sweep_figure(ds, sweep, plans: Sequence):
+    """``sweep.png`` as a matplotlib figure (module notes): the plot quantity against the swept key ``x``, one
+    line per combination of the others, named and scaled as the parameter table names them."""
+    from .style import LIMIT, SINGLE, pyplot
 
     values, label = quantity_values(ds, sweep.quantity)
     values = values.reshape(len(plans))
@@ -231,30 +313,39 @@ def _plot(ds, sweep, plans: Sequence, path: Path) -> None:
         groups.setdefault(json.dumps([p.coords[k] for k in others], default=str), []).append(i)
     xs = [p.coords[sweep.plot_x] for p in plans]
     numeric = _numeric(xs)
+    x_name, x_unit, x_scale = key_scale(sweep.plot_x, xs)
+    names = {k: key_scale(k, [p.coords[k] for p in plans])[0] for k in others}
     ticks = list(dict.fromkeys(json.dumps(v) if not isinstance(v, str) else v for v in xs))
-    position = (lambda v: float(v)) if numeric else (
+    position = (lambda v: float(v) * x_scale) if numeric else (
         lambda v: float(ticks.index(json.dumps(v) if not isinstance(v, str) else v)))
     plt = pyplot()
     fig, ax = plt.subplots(figsize=SINGLE)
     for members in groups.values():
         members = sorted(members, key=lambda i: position(xs[i]))
-        text = ", ".join(f"{k} = {_label(plans[members[0]].coords[k])}" for k in others)
+        text = ", ".join(value_text(k, plans[members[0]].coords[k]) for k in others)
         ax.plot([position(xs[i]) for i in members], [values[i] for i in members], "o-", label=text or None)
     if numeric and min(xs) > 0 and max(xs) >= 10 * min(xs):
         ax.set_xscale("log")
     if not numeric:
         ax.set_xticks(range(len(ticks)))
         ax.set_xticklabels(ticks, rotation=30)
-    ax.set_xlabel(sweep.plot_x)
+    ax.set_xlabel(f"{x_name} ({x_unit})" if x_unit else x_name)
     ax.set_ylabel(label)
-    ax.set_title(f"{sweep.quantity} of {len(plans)} cases ({sweep.mode})")
-    if others and len(groups) <= 12:
+    if "exceedance" in sweep.quantity:
+        ax.axhline(0.0, **LIMIT, label="the ISO 3095 limit")
+    what = TITLES[sweep.quantity.partition("@")[0]]
+    band = sweep.quantity.partition("@")[2].replace("cm", " cm")
+    title = f"{what}{' of the ' + band + ' band' if band else ''} at the end of each case, against {x_name}"
+    if others:
+        title += f",\none line per {' and '.join(names[k] for k in others)}"
+    ax.set_title(title + f" ({len(plans)} cases)")
+    if ax.get_legend_handles_labels()[0] and len(groups) <= 12:
         ax.legend()
     failed = [p.name for p, s in zip(plans, status) if s != "finished"]
     if failed:
         shown = ", ".join(failed[:8]) + (", ..." if len(failed) > 8 else "")
         fig.text(0.01, 0.005, f"failed (no value): {shown}", fontsize=7, color="tab:red")
-    save_png(fig, path)
+    return fig
 
 
 def _replace(tmp: Path, path: Path) -> Path:

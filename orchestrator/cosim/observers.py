@@ -100,6 +100,8 @@ class Recorder:
         self.constants: dict[str, np.ndarray] = {}
         self._constant_roles: dict[str, tuple[str, list[str]]] = {}
         self.sources: dict[str, str] = {}
+        #: Role -> the unit its variable declares (empty: none).
+        self.units: dict[str, str] = {}
         for role, target in observe.items():
             found = resolve(slaves, target)
             if found is None:
@@ -108,6 +110,7 @@ class Recorder:
             slave = slaves[component]
             var = slave.variable(names[0])
             self.sources[role] = target
+            self.units[role] = var.unit or ""
             if var.causality in ("parameter", "calculatedParameter"):
                 self._constant_roles[role] = (component, names)
             else:

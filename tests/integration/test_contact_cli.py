@@ -58,10 +58,15 @@ def _read(path):
 
 
 @pytest.mark.slow
-def test_fig3(tmp_path):
+def test_fig3(tmp_path, monkeypatch):
     from railrough.orchestrator.app.paper import fig3
 
+    figures, save = [], fig3.save_png
+    monkeypatch.setattr(fig3, "save_png", lambda fig, path: (figures.append(fig), save(fig, path))[1])
     paths = fig3.make(tmp_path, load_parameters())
+    for ax in figures[0].axes:  # five times, two of them on one curve: each drawn its own way
+        looks = [(line.get_color(), line.get_linestyle(), line.get_marker()) for line in ax.lines]
+        assert len(looks) == 5 and len(set(looks)) == 5
     assert {p.name for p in paths} == {"fig3.csv", "fig3.png"}
     rows = _read(tmp_path / "fig3.csv")
     assert list(rows[0]) == ["t_ms", "x_mm", "traction_Pa", "slip_velocity_m_s"]

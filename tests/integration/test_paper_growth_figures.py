@@ -41,8 +41,32 @@ def test_fig5_profiles_follow_the_normal_load(out):
         assert 0.05e-6 < rms[-1] < 1e-6
 
 
-def test_fig6_sleeper_wavelength_grows_with_speed(out):
+def _figures(monkeypatch, module) -> list:
+    """The figures ``module`` saves (saved as well)."""
+    figures, save = [], module.save_png
+
+    def keep(fig, path):
+        figures.append(fig)
+        fig.canvas.draw()  # laid out as saved, then closed by save_png (the artists stay readable)
+        return save(fig, path)
+
+    monkeypatch.setattr(module, "save_png", keep)
+    return figures
+
+
+def test_fig6_sleeper_wavelength_grows_with_speed(out, monkeypatch):
+    from railrough.orchestrator.app.paper import fig6
+
+    figures = _figures(monkeypatch, fig6)
     assert main(["paper", "fig6", "--out", str(out)]) == 0
+    ax = figures[0].axes[0]
+    lines = {line.get_label(): line.get_color() for line in ax.lines}
+    assert list(lines) == ["20 m/s", "40 m/s", "60 m/s", "80 m/s"] and len(set(lines.values())) == 4  # told apart
+    arrows = {a.get_text(): a.arrow_patch.get_edgecolor() for a in ax.texts}
+    assert list(arrows) == list(lines)  # each arrow named with its speed, in its speed's colour
+    from matplotlib.colors import to_rgba
+
+    assert all(to_rgba(arrows[c]) == to_rgba(lines[c]) for c in lines)
     data = _load(out / "fig6.csv")
     level_10 = {c: data[(data[:, 0] == c)][0, 2] for c in (20.0, 40.0, 60.0, 80.0)}
     assert data[data[:, 0] == 20.0][0, 1] == pytest.approx(2 * np.pi / 0.6)
@@ -56,8 +80,18 @@ def test_fig6_sleeper_wavelength_grows_with_speed(out):
         assert hi < lo - 15
 
 
-def test_fig7_soft_pad_reduces_roughness(out):
+def test_fig7_soft_pad_reduces_roughness(out, monkeypatch):
+    from railrough.orchestrator.app.paper import fig7
+
+    figures = _figures(monkeypatch, fig7)
     assert main(["paper", "fig7", "--out", str(out)]) == 0
+    spectrum = figures[0].axes[1]
+    (mark,) = [line for line in spectrum.lines if line.get_label().startswith("pinned-pinned")]
+    k_pp = mark.get_xdata()[0]
+    lo, hi = spectrum.get_xlim()
+    assert lo < k_pp < hi and mark.get_linewidth() > 0 and mark.get_color() != "k"  # visible among the black lines
+    assert [t.get_text() for t in spectrum.get_legend().get_texts()] == [
+        "rail pad stiffness 350 MN/m", "rail pad stiffness 70 MN/m", mark.get_label()]
     a = _load(out / "fig7a.csv")
     rms = {kp: np.sqrt((a[a[:, 0] == kp, 2] ** 2).mean()) for kp in (3.5e8, 0.7e8)}
     assert rms[0.7e8] < 0.8 * rms[3.5e8]

@@ -114,6 +114,28 @@ def test_bands_carry_their_nominal_wavelength_and_centre(ds):
     assert by_name.sel(wavelength_cm=31.5).values[-1] == ds["band_level"].values[-1, 3]
 
 
+def assert_cf_attributes(ds) -> None:
+    """Every variable and coordinate has a long_name, every numeric one its units (CF)."""
+    for name in list(ds.variables):
+        attrs = ds[name].attrs
+        assert attrs.get("long_name"), name
+        if ds[name].dtype.kind in "fiub":
+            assert "units" in attrs, name
+
+
+def test_every_variable_and_coordinate_has_units_and_a_long_name(ds):
+    assert_cf_attributes(ds)
+    assert ds["block"].attrs["units"] == "1"
+
+
+def test_one_wavenumber_convention_cycles_per_metre(ds):
+    """The harmonics and the bands alike: cycles per metre (1 / wavelength), n / L and 10^(j/10)."""
+    assert ds["harmonic"].attrs["units"] == ds["band"].attrs["units"] == "1/m"
+    assert "cycles per metre" in ds["harmonic"].attrs["long_name"] and "cycles per metre" in ds["band"].attrs["long_name"]
+    np.testing.assert_array_equal(ds["harmonic"].values, np.arange(1, N // 2 + 1) / L)
+    np.testing.assert_allclose(1.0 / ds["band"].values * 100, ds["wavelength_cm"].values, rtol=0.13)
+
+
 def test_exceedance_is_level_minus_the_iso_limit(ds):
     table = iso3095_table()
     limit = np.array([table.get(cm, np.nan) for cm in ds["wavelength_cm"].values])
@@ -193,13 +215,21 @@ def test_report_panels_show_the_results(out, ds):
         np.testing.assert_array_equal(profile.lines[-1].get_ydata(), ds["roughness"].values[-1] * 1e6)
         np.testing.assert_array_equal(profile.lines[-1].get_xdata(), ds["x"].values)
         np.testing.assert_array_equal(spectrum.lines[-1].get_ydata(), ds["spectrum_level"].values[-1])
+        # (b) and (c) share their axis: the wavelength, decreasing to the right, ticked at the bands
+        np.testing.assert_allclose(spectrum.lines[-1].get_xdata(), 100.0 * L / np.arange(1, N // 2 + 1), rtol=1e-15)
+        assert spectrum.get_xlim() == bands.get_xlim()
+        assert spectrum.get_xlabel() == "wavelength L / n of the harmonic (cm)"
         final, limit = bands.lines[1], bands.lines[2]
         np.testing.assert_array_equal(final.get_xdata(), NOMINAL_CM)
         np.testing.assert_array_equal(final.get_ydata(), ds["band_level"].values[-1])
         np.testing.assert_array_equal(limit.get_ydata(), ds["band_limit"].values)
         left, right = bands.get_xlim()
         assert left > right  # wavelength decreases to the right
-        assert [t.get_text() for t in bands.get_xticklabels()] == [f"{v:g}" for v in sorted(NOMINAL_CM)]
+        # 16 bands: every other one labelled (from the longest), the rest ticked
+        assert [t.get_text() for t in bands.get_xticklabels()] == [f"{v:g}" for v in NOMINAL_CM[::2]]
+        assert sorted(bands.xaxis.get_minorticklocs()) == sorted(NOMINAL_CM[1::2])
+        for ax in (spectrum, bands):  # a legend entry for each line drawn, and only those
+            assert [t.get_text() for t in ax.get_legend().get_texts()] == [line.get_label() for line in ax.lines]
         assert "50, 40, 25 cm" in bands.get_xlabel()
         worst = np.nanmax(ds["band_exceedance"].values[-1])
         assert f"{-worst:.1f} dB under" in bands.get_title()
@@ -322,3 +352,37 @@ def test_passages_count_vehicles_and_wheel_passages_count_their_wheels(tmp_path,
     with open(tmp_path / "o" / "summary.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert [r["wheel_passages"] for r in rows] == ["0.0", "30000.0", "60000.0"]
+
+
+def test_every_figure_writes_its_units_in_parentheses():
+    """One bracket style for units in the axis labels of every figure: "(mm)", never "[mm]"."""
+    found = []
+    for path in sorted((ROOT / "orchestrator" / "app").rglob("*.py")):
+        for n, line in enumerate(path.read_text().splitlines(), start=1):
+            if re.search(r"set_[xy]?label\(|set_label\(", line) and re.search(r"\[[^\]{}]*[A-Za-zµ/]+\]\"", line):
+                found.append(f"{path.name}:{n}: {line.strip()}")
+    assert found == []
+
+
+def test_a_smooth_initial_rail_has_no_legend_entry_without_a_line(small_scenario, tmp_path):
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(small_scenario(seed=1).replace('kind = "random"', 'kind = "smooth"'))
+    out = tmp_path / "o"
+    assert run(scenario, out, backend="local", quiet=True, plots=False)["finished"]
+    log = RecordLog(out, "records")
+    try:
+        with xr.open_dataset(out / "results.nc") as ds:
+            constants = {"period": np.array([L]), "band_centre": ds["band"].values,
+                         "band_limit": ds["band_limit"].values, "band_wavelength": ds["wavelength_cm"].values / 100,
+                         "wavenumber": ds["harmonic"].values}
+        fig = results.report_figure(log, constants, {"railrough": "x", "status": "finished"})
+    finally:
+        log.close()
+    try:
+        _, spectrum, bands, _ = fig.axes
+        for ax in (spectrum, bands):
+            labels = [t.get_text() for t in ax.get_legend().get_texts()]
+            assert "initial" not in labels and labels == [line.get_label() for line in ax.lines]
+        assert "the initial profile has no level" in spectrum.get_title()
+    finally:
+        style.pyplot().close(fig)

@@ -146,8 +146,13 @@ def test_a_local_cluster_gives_the_environment_back(monkeypatch):
 
 
 def test_the_combined_netcdf_holds_every_case_as_its_own_results(reference):
+    from test_results import assert_cf_attributes
+
     out, _ = reference
     with xr.open_dataset(out / "sweep.nc") as ds:
+        assert_cf_attributes(ds)
+        assert ds["contact.creepage_long"].attrs == {"units": "1", "long_name": "longitudinal creepage xi of every "
+                                                     "wheel (contact.creepage_long)"}
         # a key some cases do not set: its values as JSON (null: not set)
         assert ds["run.components.vehicle.fmu"].values.tolist() == ['"broken.fmu"', "null", "null", "null"]
         assert ds["run.passages"].values.tolist() == [30000.0, 5000.0, 40000.0, 30000.0]
@@ -449,3 +454,29 @@ def test_sweep_error_names_the_file(tmp_path):
     with pytest.raises(SweepError) as err:
         read_sweep(tmp_path / "none.toml")
     assert str(err.value) == f"{tmp_path / 'none.toml'}: no such file"
+
+
+def test_the_sweep_plot_speaks_the_parameter_table(folder):
+    """Axis and legend named and scaled from the table, a title that says what is shown, a y label that says a
+    level against the limit is negative under it."""
+    import dataclasses
+
+    from railrough.orchestrator.app.sweep import plan
+    from railrough.orchestrator.app.sweep_results import key_scale, sweep_figure, value_text
+
+    assert value_text("pad.stiffness_N_m", 7e7) == "rail pad stiffness 70 MN/m"
+    assert value_text("pad.stiffness_N_m", 1.2e9) == "rail pad stiffness 1.2 GN/m"
+    assert value_text("operation.speed_m_s", 40.0) == "train speed 40 m/s"
+    assert key_scale("pad.stiffness_N_m", [7e7, 3.5e8, 1.2e9]) == ("rail pad stiffness", "MN/m", 1e-6)
+    assert key_scale("contact.width_m", [0.016]) == ("contact patch width", "mm", 1e3)
+    sweep = dataclasses.replace(read_sweep(folder / "grid.toml"), quantity="max_exceedance")
+    plans = plan(sweep, folder / "grid_plot")
+    results = xr.Dataset({"max_exceedance_dB": (sweep.keys, [[-3.0, -1.0], [2.0, -4.0]]),
+                          "status": (sweep.keys, np.full((2, 2), "finished", dtype=object))})
+    ax = sweep_figure(results, sweep, plans).axes[0]
+    assert ax.get_xlabel() == "longitudinal creepage"
+    assert ax.get_ylabel() == "worst band: level minus the ISO 3095 limit (dB); negative: under it"
+    assert ax.get_title() == ("worst band against the ISO 3095 limit at the end of each case, against longitudinal "
+                              "creepage,\none line per rail pad stiffness (4 cases)")
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "rail pad stiffness 350 MN/m", "rail pad stiffness 1 GN/m", "the ISO 3095 limit"]

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..style import DOUBLE, pyplot, save_png
+from ..style import DOUBLE, OVER, pyplot, save_png
 
 DESCRIPTION = "transient 2D traction and slip velocity over a 40 mm, 10 um sinusoidal rail (40 m/s)"
 
@@ -76,17 +76,23 @@ def make(out_dir: Path, params) -> list[Path]:
             for xi, qi, si in zip(x, q, s):
                 w.writerow([f"{t:g}", f"{xi * 1e3:.6g}", f"{qi:.6g}", f"{si:.6g}"])
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=DOUBLE, sharex=True)
-    styles = ["-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1))]
     V = params.operation.speed_m_s
-    for t, ls in zip(TIMES_MS, styles):
+    period_ms = 1e3 * WAVELENGTH_M / V
+    for i, t in enumerate(TIMES_MS):
         x, q, s = data[t]
-        label = f"t = {t:g} ms (x = {V * t * 1e-3:.2f} m)"
-        ax1.plot(x * 1e3, q / 1e6, linestyle=ls, color="k", label=label)
-        ax2.plot(x * 1e3, s, linestyle=ls, color="k", label=label)
-    ax1.set_ylabel("tangential stress on the rail [MPa]")
+        # Colours and line styles tell the times apart; a time one wavelength after the first (t = 1 ms) lies
+        # on it, drawn with open markers over it.
+        again = i > 0 and abs(t - TIMES_MS[0] - period_ms) < 1e-9
+        style = {"color": f"C{i}", "linestyle": ("-", "--", "-.", ":", "-")[i % 5]}
+        if again:
+            style.update(OVER)
+        label = f"t = {t:g} ms (x = {V * t * 1e-3:.2f} m)" + (": one wavelength on, as t = 0" if again else "")
+        ax1.plot(x * 1e3, q / 1e6, label=label, **style)
+        ax2.plot(x * 1e3, s, label=label, **style)
+    ax1.set_ylabel("tangential stress on the rail (MPa)")
     ax1.set_title("(a) tangential contact stress")
-    ax2.set_ylabel("slip velocity [m/s]")
-    ax2.set_xlabel("position in the contact patch, relative to the wheel centre [mm]")
+    ax2.set_ylabel("slip velocity (m/s)")
+    ax2.set_xlabel("position in the contact patch, relative to the wheel centre (mm)")
     ax2.set_title("(b) slip velocity")
     ax1.legend()
     fig.suptitle("Transient 2D contact, 40 mm / 10 µm sinusoidal rail, ξ = 0.001")

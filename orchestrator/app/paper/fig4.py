@@ -77,7 +77,7 @@ def make(out_dir: Path, params, data=None) -> list[Path]:
     X, Y, Rt = xm * 1e3, ym * 1e3, rate * 1e9
     cf = ax.contourf(X, Y, Rt, levels=20, cmap="viridis")
     cb = fig.colorbar(cf, ax=ax)
-    cb.set_label("local wear rate [nm/s]")
+    cb.set_label("local wear rate (nm/s)")
     # stick/slip boundary: the first sliding element of each strip from the leading edge
     slide = ~stick
     first = np.where(slide.any(axis=1), slide.argmax(axis=1), slide.shape[1] - 1)
@@ -88,8 +88,8 @@ def make(out_dir: Path, params, data=None) -> list[Path]:
     th = np.linspace(0, 2 * np.pi, 200)
     ax.plot(a_ell * np.cos(th), b_ell * np.sin(th), "k-", label="contact ellipse")
     ax.text(0.55 * a_ell, 0.0, "adhesion\n(no wear)", ha="center", va="center", fontsize="small", color="w")
-    ax.set_xlabel("x, rolling direction (leading edge at +a) [mm]")
-    ax.set_ylabel("y, across the rail [mm]")
+    ax.set_xlabel("x, rolling direction (leading edge at +a) (mm)")
+    ax.set_ylabel("y, across the rail (mm)")
     ax.set_title(f"(a) FASTSIM local wear rate at x = {d['x'][d['kmax']]:.3f} m "
                  f"(F = {d['force'][d['kmax']] / 1e3:.1f} kN)")
     ax.set_aspect("equal")
@@ -100,8 +100,8 @@ def make(out_dir: Path, params, data=None) -> list[Path]:
     fig, ax = plt.subplots(figsize=SINGLE)
     ax.plot(d["x"], d["wear_2d"] * 1e9, "k-", label="two-dimensional model (transient)")
     ax.plot(d["x"], d["wear_fastsim"] * 1e9, "k--", label="FASTSIM model (centre line)")
-    ax.set_xlabel("position along the rail, x [m] (0 and 0.6 m: sleepers)")
-    ax.set_ylabel("wear depth after one passage [nm]")
+    ax.set_xlabel("position along the rail x (m); 0 and 0.6 m: sleepers")
+    ax.set_ylabel("wear depth after one passage (nm)")
     ax.set_title("(b) rail wear for one wheel passage on the smooth rail (40 m/s)")
     ax.legend()
     pb_png = save_png(fig, out_dir / "fig4b.png")

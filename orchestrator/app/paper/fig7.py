@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from .growth import final_spectrum, grow, pinned_pinned_Hz
-from ..style import ARROW, DOUBLE, pyplot, save_png
+from ..style import DOUBLE, MARK, pyplot, save_png
+from ..sweep_results import value_text
 from .output import save_csv
 
 DESCRIPTION = "rail pad stiffness 3.5e8 vs 0.7e8 N/m at 40 m/s: profile and spectrum after 100,000 passages"
@@ -33,12 +34,12 @@ def make(out_dir: Path, params) -> list[Path]:
         k, lev = final_spectrum(ds)
         rows_a.append(np.column_stack([np.full(x.size, kp), x, r]))
         rows_b.append(np.column_stack([np.full(k.size, kp), k, lev]))
-        label = f"pad {kp:.1e} N/m"
+        label = value_text("pad.stiffness_N_m", kp)
         ax1.plot(x, r * 1e6, ls, color="k", label=label)
         ax2.semilogx(k, lev, ls, color="k", label=label)
-    k_pp = 2 * np.pi * pinned_pinned_Hz(params) / SPEED
-    y = np.interp(k_pp, k, lev)
-    ax2.annotate("", xy=(k_pp, y), xytext=(k_pp, y + 12), arrowprops=ARROW)
+    f_pp = pinned_pinned_Hz(params)
+    k_pp = 2 * np.pi * f_pp / SPEED
+    ax2.axvline(k_pp, **MARK, label=f"pinned-pinned {f_pp:.0f} Hz at {SPEED:g} m/s ({k_pp:.0f} rad/m)")
     pa = save_csv(Path(out_dir) / "fig7a.csv", "pad_stiffness_N_m,x_m,roughness_m", rows_a)
     pb = save_csv(Path(out_dir) / "fig7b.csv", "pad_stiffness_N_m,wavenumber_rad_m,level_dB", rows_b)
     ax1.set_xlabel("Position in the sleeper bay x (m)")
@@ -47,7 +48,7 @@ def make(out_dir: Path, params) -> list[Path]:
     ax1.set_title("(a) Rail roughness after 100,000 passages at 40 m/s")
     ax2.set_xlabel("Wavenumber (rad/m)")
     ax2.set_ylabel("Roughness level (dB re 1 µm)")
-    ax2.set_title("(b) Spectrum (arrow: pinned-pinned)")
+    ax2.set_title("(b) Spectrum")
     for ax in (ax1, ax2):
         ax.legend()
     png = save_png(fig, Path(out_dir) / "fig7.png")

@@ -51,9 +51,10 @@ def grow(work: Path, name: str, settings: dict[str, Any], passages: int = PASSAG
 
 
 def final_spectrum(ds) -> tuple[np.ndarray, np.ndarray]:
-    """Wavenumbers [rad/m] and levels [dB re 1 um] of the harmonics after the last block (levels not NaN)."""
+    """Wavenumbers [rad/m, the paper's] and levels [dB re 1 um] of the harmonics after the last block (levels not
+    NaN); the results give the harmonics in cycles per metre."""
     lev = ds["spectrum_level"].values[-1]
-    k = ds["harmonic"].values
+    k = 2.0 * np.pi * ds["harmonic"].values
     ok = np.isfinite(lev)
     return k[ok], lev[ok]
 
