@@ -40,7 +40,7 @@ def _offsets(text: str | None) -> tuple[list[float] | None, list[str]]:
 
 
 def run(args) -> int:
-    from ...app.scenarios import MAX_WHEELS, ScenarioError, load_scenario, structure_problems
+    from ...app.scenarios import MAX_WHEELS, load_scenario, structure_problems
     from ..main import say
 
     offsets, problems = _offsets(args.wheel_offsets)

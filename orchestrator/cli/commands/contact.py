@@ -57,17 +57,32 @@ def _parse_overrides(items: list[str]) -> tuple[dict, list[str]]:
     return out, problems
 
 
-def run(args) -> int:
-    from ...app.scenarios import ScenarioError, default, load_scenario, saturation_warning
-    from ..main import say
+def scenario_with(items: list[str]):
+    """The default scenario with the ``--set`` overrides ``items``, its parameter set, and every problem (the
+    scenario and the parameters None if invalid)."""
+    from ...app.scenarios import ScenarioError, load_scenario
 
-    overrides, problems = _parse_overrides(args.set)
+    overrides, problems = _parse_overrides(items)
     sc = params = None
     try:
         sc = load_scenario(None, overrides)
         params = sc.parameters()
     except ScenarioError as exc:
         problems += exc.problems
+    return sc, params, problems
+
+
+def parameters_with(items: list[str]):
+    """The default parameter set with the ``--set`` overrides ``items``, and every problem (None if invalid)."""
+    _, params, problems = scenario_with(items)
+    return params, problems
+
+
+def run(args) -> int:
+    from ...app.scenarios import default, saturation_warning
+    from ..main import say
+
+    sc, params, problems = scenario_with(args.set)
     model = args.model or (params.contact.model if params else default("contact.model"))
     problems += option_problems(args.normal_force, model, {"creepage_long": args.creepage_long,
                                                            "creepage_lat": args.creepage_lat, "spin": args.spin})

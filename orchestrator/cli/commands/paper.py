@@ -10,7 +10,6 @@ import argparse
 import ast
 import importlib
 from importlib import resources
-from pathlib import Path
 
 from ...app import paper
 

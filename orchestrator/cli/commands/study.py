@@ -11,7 +11,6 @@ import argparse
 import ast
 import importlib
 from importlib import resources
-from pathlib import Path
 
 from ...app import studies
 
