@@ -1,4 +1,5 @@
-"""``railrough study speed-spread``: a spread of speeds blurs frequency-fixed growth, not wavelength-fixed."""
+"""Studies beyond the paper: ``speed-spread`` (a spread of speeds blurs frequency-fixed growth, not
+wavelength-fixed) and ``sleeper-ripples`` (the ripples before the sleeper are converged)."""
 
 import numpy as np
 import pytest
@@ -47,3 +48,36 @@ def test_frequency_fixed_growth_is_blurred_and_wavelength_fixed_growth_stays(stu
     i31 = np.flatnonzero(wavelength == 31.5)  # its nominal name
     assert i31.size == 1 and b1[i31[0]] == pytest.approx(single[n2] - 10 * np.log10(2), abs=1e-6)
     assert (study / "speed_spread.png").stat().st_size > 10_000
+
+
+@pytest.fixture(scope="module")
+def ripples(tmp_path_factory):
+    from railrough.components.parameters import load_parameters
+    from railrough.orchestrator.app.studies import sleeper_ripples
+
+    out = tmp_path_factory.mktemp("ripples")
+    return sleeper_ripples.compare(out, load_parameters())
+
+
+def test_the_ripples_before_the_sleeper_do_not_depend_on_the_grid_or_the_block(ripples):
+    """docs/track.md: converged in grid and harmonics (the two finer grids within 2 %) and in block size (within
+    3 %), and well above the same wavelengths elsewhere in the bay: not numerical."""
+    rows = {(int(p), int(b)): (ripple, rest, fine) for p, _, b, ripple, rest, fine in ripples["rows"]}
+    assert rows[(1200, 10_000)][0] == pytest.approx(rows[(2400, 10_000)][0], rel=0.02)
+    assert rows[(600, 2_500)][0] == pytest.approx(rows[(600, 10_000)][0], rel=0.03)
+    assert all(ripple > 8 * rest for ripple, rest, _ in rows.values())
+    fine = [rows[(p, 10_000)][2] for p in (600, 1200, 2400)]
+    assert fine[0] < fine[1] < fine[2]  # what is shorter than 5 mm grows with the resolution
+
+
+def test_the_force_on_the_smooth_rail_has_its_short_wavelengths_at_the_sleeper(ripples):
+    near, rest = ripples["force"]
+    assert near > 5 * rest > 0
+
+
+def test_the_ripples_are_in_the_wear_of_the_smooth_rail(ripples):
+    """The first block, from the smooth rail, has them in the same proportion: no feedback makes them."""
+    passages, ripple, rest, _ = ripples["first"]
+    last = ripples["rows"][0]
+    assert passages == 10_000 and ripple > 8 * rest
+    assert ripple / rest == pytest.approx(last[3] / last[4], rel=0.2)
