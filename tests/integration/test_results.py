@@ -388,3 +388,18 @@ def test_a_smooth_initial_rail_has_no_legend_entry_without_a_line(small_scenario
         assert "the initial profile has no level" in spectrum.get_title()
     finally:
         style.pyplot().close(fig)
+
+
+def _readme_outputs() -> set[str]:
+    """The names in the first column of the README's table "Outputs of a run"."""
+    text = (ROOT / "README.md").read_text()
+    table = text[text.index("## Outputs of a run"):].split("\n\n")[2]
+    names = set()
+    for row in table.splitlines()[2:]:
+        names |= {n.rstrip("/").split("/")[0] for n in re.findall(r"`([^`]+)`", row.split("|")[1])}
+    return names
+
+
+def test_the_readme_lists_every_file_a_run_writes(out):
+    written = {p.name for p in out.iterdir()}
+    assert written and written <= _readme_outputs(), written - _readme_outputs()
