@@ -8,16 +8,20 @@ import pytest
 from railrough.components.parameters import load_parameters
 from railrough.orchestrator.cli import main
 
-FILES = sorted((Path(__file__).parents[2] / "examples").glob("*.toml"))
+ROOT = Path(__file__).parents[2]
+FILES = sorted((ROOT / "examples").glob("*.toml"))
 SWEEPS = [p for p in FILES if {"sweep", "case"} & set(tomllib.loads(p.read_text()))]
 EXAMPLES = [p for p in FILES if p not in SWEEPS]
+#: Examples that name an FMU to build first (examples/vehicle_fmu); validated and run by their own test.
+WITH_FMU = [p for p in EXAMPLES if "components" in tomllib.loads(p.read_text()).get("run", {})]
 
 
 def test_there_are_examples():
     assert len(EXAMPLES) >= 3
 
 
-@pytest.mark.parametrize("path", EXAMPLES, ids=[p.name for p in EXAMPLES])
+@pytest.mark.parametrize("path", [p for p in EXAMPLES if p not in WITH_FMU],
+                         ids=[p.name for p in EXAMPLES if p not in WITH_FMU])
 def test_example_validates(path, capsys):
     assert main(["validate", str(path)]) == 0
     assert "valid" in capsys.readouterr().out
@@ -25,7 +29,7 @@ def test_example_validates(path, capsys):
 
 
 def test_examples_override_what_they_name():
-    by_name = {p.name: load_parameters(p) for p in EXAMPLES}
+    by_name = {p.name: load_parameters(p) for p in EXAMPLES if p not in WITH_FMU}
     assert by_name["soft_pad.toml"].pad.stiffness_N_m == 0.7e8
     assert by_name["class87_four_wheels.toml"].operation.wheel_offsets_m == (0.0, 3.3, 10.0, 13.3)
     assert by_name["fastsim_20ms.toml"].contact.model == "fastsim"
@@ -59,3 +63,58 @@ def test_validate_names_the_bad_case_of_a_sweep(tmp_path, capsys):
     assert len(out) == 2
     assert out[0].startswith(f"railrough validate: {bad}: base") and "pad.stiffness_N_m = 1e+20: outside the allowed range" in out[0]
     assert out[1].startswith(f"railrough validate: {bad}: case_001 (operation.speed_m_s = 5000.0): operation.speed_m_s = 5000.0")
+
+
+def _run(path: Path, out: Path, *argv: str) -> dict:
+    """``railrough run`` of an example as written, in-process slaves; the run's results."""
+    import xarray as xr
+
+    assert main(["run", str(path), "--out", str(out), "--backend", "local", "--quiet", "--no-plots", *argv]) == 0
+    with xr.open_dataset(out / "results.nc") as ds:
+        return {k: ds[k].values.copy() for k in ("passages", "block_size", "speed_m_s", "static_load_N",
+                                                 "creepage_long")}
+
+
+def test_the_traffic_mix_runs_each_vehicle_for_its_share(tmp_path):
+    import numpy as np
+
+    r = _run(ROOT / "examples" / "traffic_mix.toml", tmp_path / "mix", "--passages", "20000")
+    speed, size = r["speed_m_s"][1:], r["block_size"][1:]
+    assert sorted(set(speed)) == [22.0, 44.0]
+    assert size[speed == 44.0].sum() == pytest.approx(0.7 * 20000, abs=2000)
+    for c, load, xi in ((44.0, 65000.0, 0.001), (22.0, 110000.0, -0.0005)):
+        assert np.all(r["static_load_N"][1:][speed == c] == load)
+        assert np.all(r["creepage_long"][1:][speed == c] == xi)
+
+
+def test_the_timetable_example_follows_its_csv(tmp_path):
+    import numpy as np
+
+    r = _run(ROOT / "examples" / "timetable.toml", tmp_path / "tt")
+    start = r["passages"][1:] - r["block_size"][1:]  # each block takes the row in force at its start
+    np.testing.assert_array_equal(r["speed_m_s"][1:], np.where(start < 40000, 30.0, 40.0))
+    np.testing.assert_array_equal(r["static_load_N"][1:].ravel(), np.where(start < 80000, 1e5, 1.2e5))
+    np.testing.assert_array_equal(r["creepage_long"][1:].ravel(), np.where(start < 80000, 0.001, 0.002))
+
+
+def test_the_c_vehicle_example_runs_with_the_fmu_built_beside_it(tmp_path, capsys):
+    """Built as its comment says (examples/vehicle_fmu/build.py --out beside the scenario), then validated and run:
+    traction and braking alternate every 10,000 passages."""
+    import shutil
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    (path,) = WITH_FMU
+    copy = tmp_path / "examples"
+    copy.mkdir()
+    shutil.copy(path, copy / path.name)
+    subprocess.run([sys.executable, str(ROOT / "examples" / "vehicle_fmu" / "build.py"), "--out",
+                    str(copy / "vehicle_fmu")], check=True, capture_output=True, timeout=300)
+    assert main(["validate", str(copy / path.name)]) == 0
+    assert "valid" in capsys.readouterr().out
+    r = _run(copy / path.name, tmp_path / "cv", "--passages", "40000")
+    start = r["passages"][1:] - r["block_size"][1:]
+    np.testing.assert_array_equal(r["creepage_long"][1:].ravel(), np.where(start % 20000 < 10000, 0.002, -0.001))
+    assert np.all(r["speed_m_s"][1:] == 40.0)
