@@ -118,3 +118,26 @@ def test_the_c_vehicle_example_runs_with_the_fmu_built_beside_it(tmp_path, capsy
     start = r["passages"][1:] - r["block_size"][1:]
     np.testing.assert_array_equal(r["creepage_long"][1:].ravel(), np.where(start % 20000 < 10000, 0.002, -0.001))
     assert np.all(r["speed_m_s"][1:] == 40.0)
+
+
+def _readme_toml_blocks(after: str) -> list[str]:
+    text = (ROOT / "README.md").read_text()
+    text = text[text.index(after):]
+    return [block.split("```", 1)[0] for block in text.split("```toml\n")[1:3]]
+
+
+def test_the_readme_sweep_works_as_written(tmp_path, capsys):
+    """The README's sweep file beside a copy of the scenario it names, then with its explicit cases instead of
+    [sweep.keys] and mode, as the README says: both plan their cases with every one valid."""
+    import shutil
+
+    grid, cases = _readme_toml_blocks("The sweep file:")
+    shutil.copy(ROOT / "examples" / "soft_pad.toml", tmp_path / "soft_pad.toml")
+    (tmp_path / "sweep.toml").write_text(grid)
+    assert main(["sweep", str(tmp_path / "sweep.toml"), "--dry-run"]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == "12 cases (grid), every one valid"
+    head = "\n".join(line for line in grid[:grid.index("[sweep.keys]")].splitlines() if not line.startswith("mode"))
+    explicit = head + "\n" + grid[grid.index("[sweep.plot]"):] + cases
+    (tmp_path / "cases.toml").write_text(explicit)
+    assert main(["sweep", str(tmp_path / "cases.toml"), "--dry-run"]) == 0
+    assert capsys.readouterr().out.splitlines()[-1].startswith("2 cases")
