@@ -4,8 +4,8 @@ Runs the default scenario (Table 1, 600 points, a smooth rail, in-process slaves
 50 blocks) with half its creepage (0.0005) for 10^4 and 10^6 passages in
 blocks of 100 passages, each in a fresh process (at the full creepage the
 Carter contact reaches the end of its Hertzian range near 790,000 passages:
-roughness at 4-5 mm, under half the patch length, grows until the rail is
-more concave than the wheel; see README "Limits and errors"), and prints for each: the peak resident memory, the time per
+roughness of 4-5 mm wavelength, under half the patch length, grows until the
+rail is more concave than the wheel; see README "Limits and errors"), and prints for each: the peak resident memory, the time per
 block over the first and the last 10 % of the blocks, the size of the
 latest checkpoint, of the record log and of the whole run folder once its
 results are written (results.nc and summary.csv, no plots).  Both runs keep

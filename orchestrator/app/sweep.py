@@ -36,8 +36,11 @@ Each case is an independent run (:func:`railrough.orchestrator.app.runner.run`)
 in its own folder, one task on dask.distributed: a local cluster of process
 workers (one thread each: the FMUs of one process share one interpreter), or
 an existing cluster (``scheduler``), whose workers must have railrough
-installed and see the output folder at the same path.  A failed case is
-reported with its error and does not stop the others.  Output layout::
+installed and see the output folder at the same path; the workers are warmed
+as they join, and an open cluster can serve several sweeps
+(:mod:`.sweep_cluster`).  Each finished case's final state is read as it
+finishes, while the others run.  A failed case is reported with its error
+and does not stop the others.  Output layout::
 
     OUT/sweep.json     the plan: the sweep file, mode, keys, each case's values and scenario digest (first)
     OUT/case_000/      one run folder per case: scenario.toml, then what ``railrough run`` writes;
@@ -71,6 +74,7 @@ import time
 import tomllib
 import traceback
 import uuid
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping
@@ -87,15 +91,9 @@ BACKENDS = ("local", "fmu")
 QUANTITY_HELP = "rms, max_exceedance, band_level@<wavelength>cm or band_exceedance@<wavelength>cm"
 #: The most cases one sweep may hold.
 MAX_CASES = 100_000
-#: Seconds to wait for a connection to a scheduler, and for its first worker.
-CONNECT_TIMEOUT_S = 20.0
-WORKER_TIMEOUT_S = 60.0
 _QUANTITY = re.compile(r"(band_level|band_exceedance)@(\d+(?:\.\d*)?|\.\d+)cm")
 _CASE_FOLDER = re.compile(r"case_\d+")
 _SWEEP_FILES = ("sweep.json", "sweep.nc", "sweep.csv", "sweep.png")
-#: Warnings the processes of a local cluster do not print (PYTHONWARNINGS): the semaphores that workers stopped
-#: by Ctrl-C leave to multiprocessing's resource tracker.
-QUIET_WARNINGS = "ignore::UserWarning:multiprocessing.resource_tracker"
 
 
 class SweepError(ValueError):
@@ -650,71 +648,23 @@ def _fmus(out: Path, plans: list[CasePlan]) -> dict[str, Path]:
     return by_case
 
 
-class _Cluster:
-    """A dask client: on a new local cluster of process workers, or on the cluster at ``scheduler``.
+@contextmanager
+def _cluster(cluster, workers: int, scheduler: str | None):
+    """The open ``cluster`` as it is (left open), else a new :class:`~.sweep_cluster.SweepCluster`, closed after;
+    a scheduler that cannot be reached is a :class:`SweepError`."""
+    from .sweep_cluster import SweepCluster, SweepClusterError
 
-    A local cluster's nannies set ``OMP_NUM_THREADS=1`` and the like in this process's environment
-    before each worker starts (``distributed.nanny.pre-spawn-environ``); the environment is given
-    back as it was when the cluster closes, so that processes started afterwards (a run, an FMU
-    build) see the user's settings, not the workers'.
-    """
-
-    def __init__(self, workers: int, scheduler: str | None):
-        self.workers, self.scheduler = workers, scheduler
-        self.cluster = self.client = None
-        self._environ: dict[str, str] | None = None
-
-    def __enter__(self):
-        import logging
-
-        from distributed import Client, LocalCluster
-
-        if self.scheduler:
-            try:
-                self.client = Client(self.scheduler, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
-            except (OSError, TimeoutError) as exc:
-                raise SweepError([f"cannot reach the scheduler: {' '.join(str(exc).split())}"],
-                                 self.scheduler) from None
-            try:
-                self.client.wait_for_workers(1, timeout=WORKER_TIMEOUT_S)
-            except TimeoutError:
-                self.client.close()
-                raise SweepError([f"the cluster has no worker (waited {WORKER_TIMEOUT_S:g} s)"],
-                                 self.scheduler) from None
-        else:
-            self._environ = dict(os.environ)
-            # The processes the cluster starts (its workers, multiprocessing's resource tracker) keep their
-            # warnings of a stop by Ctrl-C to themselves: the sweep says what happened.
-            os.environ["PYTHONWARNINGS"] = ",".join(filter(None, [os.environ.get("PYTHONWARNINGS"), QUIET_WARNINGS]))
-            try:
-                # No dashboard; the scheduler's own HTTP server (health, metrics) on any free port, so that a
-                # port taken by another cluster (8787) is no warning of dask's to the user.
-                self.cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                            dashboard_address=None, silence_logs=logging.ERROR,
-                                            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
-                self.client = Client(self.cluster, set_as_default=False)
-            except BaseException:
-                if self.cluster is not None:
-                    self.cluster.close()
-                self._restore_environ()
-                raise
-        return self.client
-
-    def __exit__(self, *exc):
-        try:
-            self.client.close()
-            if self.cluster is not None:
-                self.cluster.close()
-        finally:
-            self._restore_environ()
-
-    def _restore_environ(self) -> None:
-        if self._environ is None:
-            return
-        for key in set(os.environ) - set(self._environ):
-            del os.environ[key]
-        os.environ.update(self._environ)
-        self._environ = None
+    if cluster is not None:
+        yield cluster
+        return
+    try:
+        opened = SweepCluster(workers, scheduler).__enter__()
+    except SweepClusterError as exc:
+        raise SweepError(exc.problems, exc.source) from None
+    try:
+        yield opened
+    finally:
+        opened.close()
 
 
 class SweepResult(dict):
@@ -726,7 +676,7 @@ class SweepResult(dict):
 
 def run_sweep(sweep: Sweep, out: str | Path, workers: int | None = None, scheduler: str | None = None,
               resume: bool = False, quiet: bool = False,
-              report: Callable[[str], None] | None = None) -> SweepResult:
+              report: Callable[[str], None] | None = None, cluster=None) -> SweepResult:
     """Run every case of ``sweep`` into ``out`` and write the combined results (module notes).
 
     Parameters
@@ -744,6 +694,10 @@ def run_sweep(sweep: Sweep, out: str | Path, workers: int | None = None, schedul
         No progress bar.
     report : callable, optional
         Called with a line for each failed case as it fails.
+    cluster : SweepCluster, optional
+        An open cluster (:class:`~.sweep_cluster.SweepCluster`) to run the cases on, kept open after
+        the sweep (``workers`` and ``scheduler`` are then not used): several sweeps on one cluster pay
+        its start and its workers' warming once.
 
     Raises
     ------
@@ -754,7 +708,7 @@ def run_sweep(sweep: Sweep, out: str | Path, workers: int | None = None, schedul
     """
     from tqdm import tqdm
 
-    from .sweep_results import write_results
+    from .sweep_results import final_state, write_results
 
     t0 = time.perf_counter()
     out = Path(out).resolve()
@@ -786,19 +740,24 @@ def run_sweep(sweep: Sweep, out: str | Path, workers: int | None = None, schedul
         token = uuid.uuid4().hex[:8]
         try:
             t_start = time.perf_counter()
-            with _Cluster(used, scheduler) as client:
+            with _cluster(cluster, used, scheduler) as opened:
                 from distributed import as_completed
 
+                client = opened.client
+                used = opened.workers if cluster is not None else used
                 timing["cluster_start_s"] = time.perf_counter() - t_start
                 t_cases = time.perf_counter()
                 futures = client.map(run_case, specs, key=[f"railrough-{s['name']}-{token}" for s in specs],
                                      pure=False)
                 names = {f.key: s["name"] for f, s in zip(futures, specs)}
+                reports_dirs = {s["name"]: s["directory"] for s in specs}
                 try:
                     for future in as_completed(futures, loop=client.loop):
                         name = names[future.key]
                         if future.status == "finished":
                             reports[name] = future.result()
+                            if reports[name]["status"] == "finished":  # read while the others run
+                                reports[name]["final"] = final_state(Path(reports_dirs[name]))
                         else:
                             exc = future.exception()
                             reports[name] = {"case": name, "status": "failed", "start": "new",

@@ -42,7 +42,7 @@ import numpy as np
 
 import railrough
 
-__all__ = ["combine", "write_results", "quantity_values", "sweep_figure", "key_scale", "value_text", "VARIABLES"]
+__all__ = ["combine", "final_state", "write_results", "quantity_values", "sweep_figure", "key_scale", "value_text", "VARIABLES"]
 
 #: Per-case variables taken from the last block of each case's results.nc.
 VARIABLES = ("roughness", "spectrum_level", "band_level", "band_exceedance", "rms", "passages",
@@ -113,15 +113,26 @@ def _max_exceedance(exceedance: np.ndarray, cm: np.ndarray) -> tuple[np.ndarray,
     return np.where(some, value, np.nan), np.where(some, band, np.nan)
 
 
+def final_state(directory: Path):
+    """The last block of a case's results (an xarray Dataset, loaded), or None without readable results: what
+    :func:`combine` takes of a finished case (a report's ``final``)."""
+    try:
+        return _final(directory)
+    except (OSError, ValueError, KeyError):
+        return None
+
+
 def combine(sweep, plans: Sequence, reports: Mapping[str, Mapping[str, Any]]):
-    """The combined dataset of a sweep (module notes) from the cases' folders and their reports."""
+    """The combined dataset of a sweep (module notes) from the cases' folders and their reports (a report's
+    ``final``, :func:`final_state` read as the case finished, is taken instead of reading its folder again)."""
     import xarray as xr
 
     shape = sweep.shape
     case_dims = list(sweep.keys) if sweep.mode == "grid" else ["case"]
     status = {p.name: reports.get(p.name, {}).get("status", "failed") for p in plans}
     errors = {p.name: reports.get(p.name, {}).get("error", "") or "" for p in plans}
-    finals = {p.name: _final(p.directory) if status[p.name] == "finished" else None for p in plans}
+    finals = {p.name: (reports[p.name]["final"] if "final" in reports[p.name] else final_state(p.directory))
+              if status[p.name] == "finished" else None for p in plans}
     for name, ds in finals.items():
         if ds is None and status[name] == "finished":
             status[name], errors[name] = "failed", "finished, but its results.nc cannot be read"

@@ -134,12 +134,13 @@ def test_a_local_cluster_gives_the_environment_back(monkeypatch):
     """The workers' OMP_NUM_THREADS=1 (set here by dask's nannies) must not reach what this process
     starts after a sweep: BLAS with other thread counts rounds differently, and resumed runs would
     no longer equal uninterrupted ones bit for bit."""
-    from railrough.orchestrator.app.sweep import _Cluster
+    from railrough.orchestrator.app.sweep_cluster import SweepCluster
 
     monkeypatch.setenv("OMP_NUM_THREADS", "2")
     monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
     before = dict(os.environ)
-    with _Cluster(1, None) as client:
+    with SweepCluster(1) as cluster:
+        client = cluster.client
         assert set(client.run(lambda: os.environ.get("OPENBLAS_NUM_THREADS")).values()) == {"1"}  # the workers
         assert os.environ.get("OPENBLAS_NUM_THREADS") == "1"
     assert dict(os.environ) == before
@@ -414,7 +415,7 @@ def test_usage_errors_exit_2(argv, folder, capsys):
 
 
 def test_an_unreachable_scheduler_is_one_line(folder, tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr("railrough.orchestrator.app.sweep.CONNECT_TIMEOUT_S", 1.0)
+    monkeypatch.setattr("railrough.orchestrator.app.sweep_cluster.CONNECT_TIMEOUT_S", 1.0)
     code = main(["sweep", str(folder / "grid.toml"), "--out", str(tmp_path / "o"), "--scheduler", "tcp://127.0.0.1:9"])
     lines = capsys.readouterr().out.splitlines()
     assert code == 1 and len(lines) == 1 and lines[0].startswith("railrough sweep: tcp://127.0.0.1:9: cannot reach the scheduler")
@@ -480,3 +481,48 @@ def test_the_sweep_plot_speaks_the_parameter_table(folder):
                               "creepage,\none line per rail pad stiffness (4 cases)")
     assert [t.get_text() for t in ax.get_legend().get_texts()] == [
         "rail pad stiffness 350 MN/m", "rail pad stiffness 1 GN/m", "the ISO 3095 limit"]
+
+
+def test_the_workers_are_warmed_as_they_join(cluster):
+    """On an existing cluster too: every worker has imported what a case runs before the first case."""
+    import sys
+
+    from railrough.orchestrator.app.sweep_cluster import WARM_MODULES, SweepCluster
+
+    with SweepCluster(scheduler=cluster.scheduler_address) as warm:
+        assert warm.workers == 2
+        imported = warm.client.run(lambda: [m for m in WARM_MODULES if m not in sys.modules])
+        assert list(imported.values()) == [[], []]
+        assert all(0.0 <= t < 60.0 for t in warm.warm_times().values())
+
+
+def test_sweeps_on_a_cluster_kept_open_equal_a_sweep_on_its_own(folder, reference, tmp_path):
+    """Two sweeps on one open cluster: it stays open for the second, and each gives the reference's cases
+    bit for bit (its failing case too)."""
+    from railrough.orchestrator.app.sweep_cluster import SweepCluster
+
+    ref, _ = reference
+    sweep = read_sweep(folder / "cases.toml")
+    with SweepCluster(2) as open_cluster:
+        for k in range(2):
+            result = run_sweep(sweep, tmp_path / f"s{k}", cluster=open_cluster, quiet=True)
+            assert result["workers"] == 2 and result["cluster_start_s"] < 1.0
+            assert open_cluster.client.status == "running"
+            with xr.open_dataset(tmp_path / f"s{k}" / "sweep.nc") as ds, xr.open_dataset(ref / "sweep.nc") as want:
+                for v in FINAL:
+                    np.testing.assert_array_equal(ds[v].values, want[v].values, err_msg=v)
+                assert ds["status"].values.tolist() == want["status"].values.tolist()
+
+
+def test_a_finished_case_whose_results_cannot_be_read_is_a_failed_case(folder, reference, tmp_path):
+    """Resumed, the sweep reads the finished cases' results again: a damaged results.nc fails that case alone,
+    named, and the others keep their values."""
+    ref, _ = reference
+    out = tmp_path / "r"
+    sweep = read_sweep(folder / "cases.toml")
+    run_sweep(sweep, out, quiet=True, workers=2)
+    (out / "case_002" / "results.nc").write_bytes(b"CDF\x01 not netCDF")
+    result = run_sweep(sweep, out, resume=True, quiet=True, workers=1)
+    assert result["failed"]["case_002"] == "finished, but its results.nc cannot be read"
+    with xr.open_dataset(out / "sweep.nc") as ds, xr.open_dataset(ref / "sweep.nc") as want:
+        assert np.isnan(ds["rms"].values[2]) and ds["rms"].values[3] == want["rms"].values[3]
