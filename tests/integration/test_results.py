@@ -202,15 +202,20 @@ def test_a_new_run_removes_the_plots_of_an_earlier_one(small_scenario, tmp_path)
     assert (tmp_path / "o" / "summary.csv").exists()
 
 
-def test_report_panels_show_the_results(out, ds):
+def report_of(out, ds):
+    """``report.png``'s figure of the run in ``out`` (results ``ds``), drawn again from its record log."""
     log = RecordLog(out, "records")
     try:
         constants = {"period": np.array([L]), "band_centre": ds["band"].values,
                      "band_limit": ds["band_limit"].values, "band_wavelength": ds["wavelength_cm"].values / 100,
                      "wavenumber": ds["harmonic"].values}
-        fig = results.report_figure(log, constants, {"railrough": "x", "status": "finished"})
+        return results.report_figure(log, constants, {"railrough": "x", "status": "finished"})
     finally:
         log.close()
+
+
+def test_report_panels_show_the_results(out, ds):
+    fig = report_of(out, ds)
     try:
         assert len(fig.axes) == 4
         profile, spectrum, bands, rms = fig.axes
@@ -371,15 +376,8 @@ def test_a_smooth_initial_rail_has_no_legend_entry_without_a_line(small_scenario
     scenario.write_text(small_scenario(seed=1).replace('kind = "random"', 'kind = "smooth"'))
     out = tmp_path / "o"
     assert run(scenario, out, backend="local", quiet=True, plots=False)["finished"]
-    log = RecordLog(out, "records")
-    try:
-        with xr.open_dataset(out / "results.nc") as ds:
-            constants = {"period": np.array([L]), "band_centre": ds["band"].values,
-                         "band_limit": ds["band_limit"].values, "band_wavelength": ds["wavelength_cm"].values / 100,
-                         "wavenumber": ds["harmonic"].values}
-        fig = results.report_figure(log, constants, {"railrough": "x", "status": "finished"})
-    finally:
-        log.close()
+    with xr.open_dataset(out / "results.nc") as ds:
+        fig = report_of(out, ds)
     try:
         _, spectrum, bands, _ = fig.axes
         for ax in (spectrum, bands):
