@@ -240,6 +240,18 @@ MUTANTS = (
            "table = dict(zip(rates.bands.j.tolist(), rates.en15461_midspan_dB_per_m.tolist()))",
            "table = dict(zip(rates.bands.j.tolist(), rates.en15461_sleeper_dB_per_m.tolist()))",
            ("tests/integration/test_noise_results.py",)),
+    Mutant("a cell's Bloch matrix takes the reactions behind a support at the distance of those ahead",
+           "components/cell_moving_load.py", "_phi(bb + gp, rest, Lc, s_rest))", "_phi(bb + gp, delta, Lc, s_delta))",
+           ("tests/unit/test_cell_moving_load.py",)),
+    Mutant("a cell's support phases have the wrong sign", "components/cell_moving_load.py",
+           "    E = np.exp(2j * np.pi * np.outer(m, cell.supports) / Lc)",
+           "    E = np.exp(-2j * np.pi * np.outer(m, cell.supports) / Lc)", ("tests/unit/test_cell_moving_load.py",)),
+    Mutant("a cell's row and column of harmonic 0 are swapped", "components/cell_moving_load.py",
+           "return _Factors(dinv, W, reg0, E, col0, row0)", "return _Factors(dinv, W, reg0, E, row0, col0)",
+           ("tests/unit/test_cell_moving_load.py",)),
+    Mutant("a cell's supports take each other's pads", "components/cell.py",
+           "enumerate(zip(self.pad_factors, self.ballast_factors", "enumerate(zip(self.pad_factors[::-1], self.ballast_factors",
+           ("tests/unit/test_cell.py",)),
 )
 
 

@@ -1,0 +1,396 @@
+"""Moving harmonic loads on a rail whose period is a cell of several supports: the matrices alpha_n.
+
+The track repeats with the cell length ``Lc`` (:class:`~.cell.Cell`): supports at ``x_j + r Lc``
+(``j = 0 .. n-1``) of dynamic stiffness ``k_j``.  A load ``P exp(i Omega t)`` at ``x = c t + a`` gives at the
+moving point ``x = c t + b`` the displacement ``P exp(i Omega t) sum_n alpha_n exp(i n omega_c t)``,
+``omega_c = 2 pi c / Lc`` (Sheng, Jones, Thompson, J. Sound Vib. 282 (2005) 125-149, for periods of
+several supports).  A travelling wave ``exp(i (g x + w t))`` on the periodic track makes the supports'
+deflections ``exp(i g x_j) v_j`` with
+
+    (I + Gamma K) v = 1 / D(g, w),   Gamma_jj'(g) = (1/Lc) sum_q exp(2 pi i q (x_j - x_j') / Lc) / D(g_q, w),
+
+``g_q = g + 2 pi q / Lc``, ``K = diag(k_j(w))``.  With ``g = g' + 2 pi m / Lc`` (the Doppler frequency
+``w = Omega0 - g' c`` then free of ``m``) the harmonic-balance matrix
+``A[p, m] = alpha_{p-m}(Omega0 + m omega_c)`` is
+
+    A[p, m] = exp(2 pi i (p b - m a) / Lc) B_d[p, m],   d = b - a,
+    B_d[p, m] = delta_pm (1/2pi) int exp(i g' d) / D_m dg'
+                - 1/(2 pi Lc) int exp(i g' d) sum_jj' (e_pj^* / D_p) W_jj'(g') (e_mj / D_m) dg',
+
+``e_mj = exp(2 pi i m x_j / Lc)``, ``W = K (I + Gamma K)^{-1}``: a rank-``n`` product per node where one
+support has rank one (:mod:`.moving_load_reference`, to which a cell of one bay reduces).  ``Gamma`` is
+summed in closed form from the free rail's partial fractions (``1/D = sum_b A_b / (g^2 - beta_b^2)``),
+as two geometric series:
+
+    Gamma_jj' = sum_b A_b (i / 2 beta_b) [ exp(i (beta_b - g') Delta) / (1 - exp(i (beta_b - g') Lc))
+                                         + exp(i (beta_b + g') (Lc - Delta)) / (1 - exp(i (beta_b + g') Lc)) ],
+
+``Delta = (x_j - x_j') mod Lc``; every factor is bounded, so the matrix stays well conditioned for any
+number of bays.  It is computed without its ``q = 0`` term, ``R = Gamma - 1 1^T / (Lc D_0)``, each
+series' first term taken out analytically (:func:`bloch_support_remainder`), and ``W`` and the
+``p = m = 0`` entry follow from ``R`` by Sherman-Morrison: that entry is integrated in its regularised
+form ``1 / (2 pi (D_0 + t / Lc))``, ``t = 1^T K (I + R K)^{-1} 1``, in which the singularities of the two
+terms at ``D_0 -> 0`` cancel (:mod:`.moving_load_reference` does the same for one support).
+
+Quadrature as in :mod:`.moving_load_reference`: adaptive Gauss-Legendre panels, a breakpoint where the
+Doppler frequency changes sign, the tails mapped, cross-wheel integrands tapered beyond a reach.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from dataclasses import dataclass
+
+from .cell import Cell
+from .moving_load_reference import WavenumberRule, _map, _taper
+from .track import TrackModel
+
+__all__ = ["bloch_support_matrix", "bloch_support_remainder", "build_rule", "separation_blocks", "moving_receptance_matrices", "alpha"]
+
+_GL_ORDER = 8
+_MAX_PANELS = 200_000
+# Cross-wheel integrands are integrated up to the wavenumber of bay harmonic _CROSS_HARMONICS and tapered
+# over a further _TAPER of it (the reach of :mod:`.moving_load_reference` for a cell of equal bays).
+_CROSS_HARMONICS = 120
+_TAPER = 0.25
+# The smallest scale an entry is held to, relative to the point receptance's largest (build_rule).
+_FLOOR = 1e-4
+
+
+def _cross_reach(cell: Cell, harmonics: int) -> float:
+    n = cell.bays
+    return 2 * np.pi / cell.length * (max(harmonics, _CROSS_HARMONICS * n) + 4 * n)
+
+
+def _separation_weight(gp: np.ndarray, d: float, cell: Cell, harmonics: int) -> np.ndarray:
+    ph = np.exp(1j * gp * d)
+    return ph * _taper(gp, _cross_reach(cell, harmonics)) if d else ph
+
+
+def _harmonic_range(harmonics: int) -> np.ndarray:
+    return np.arange(-harmonics, harmonics + 1)
+
+
+_SERIES = 24  # terms of the Bernoulli series of :func:`_phi` (|z| < 1: error below (1/2 pi)^24)
+
+
+def _bernoulli_polynomials(r: np.ndarray, terms: int = _SERIES) -> np.ndarray:
+    """``B_k(r) / k!`` for ``k = 1 .. terms`` (Bernoulli polynomials), shape ``(terms,) + r.shape``."""
+    from math import comb, factorial
+
+    from scipy.special import bernoulli
+
+    b = bernoulli(terms)
+    r = np.asarray(r, dtype=float)
+    out = np.empty((terms,) + r.shape)
+    for k in range(1, terms + 1):
+        out[k - 1] = sum(comb(k, j) * b[j] * r ** (k - j) for j in range(k + 1)) / factorial(k)
+    return out
+
+
+def _phi(u: np.ndarray, delta: np.ndarray, Lc: float, series: np.ndarray) -> np.ndarray:
+    """``phi(u) = i exp(i u Delta) / (1 - exp(i u Lc)) + 1 / (Lc u)``, regular at ``u = 0``.
+
+    With ``z = i u Lc`` and ``r = Delta / Lc``: ``phi = (i/z) [1 - z exp(z r) / (exp(z) - 1)]
+    = -i sum_{k>=1} B_k(r) z^(k-1) / k!`` (the generating function of the Bernoulli polynomials), summed
+    where ``|z| < 1`` and taken in closed form elsewhere.  ``u`` (K,), ``delta`` (n, n), ``series`` the
+    ``B_k(r)/k!`` of ``delta`` (:func:`_bernoulli_polynomials`); returns (K, n, n).
+    """
+    z = (1j * Lc * u)[:, None, None]
+    small = np.abs(z) < 1.0
+    zs = np.where(small, z, 0.0)
+    total = np.zeros(np.broadcast_shapes(z.shape, delta.shape), dtype=complex)
+    for k in range(series.shape[0] - 1, -1, -1):  # Horner in z
+        total = total * zs + series[k]
+    zb = np.where(small, 1.0, z)
+    closed = (1j / zb) * (1.0 - zb * np.exp(zb * (delta / Lc)) / np.expm1(zb))
+    return np.where(small, -1j * total, closed)
+
+
+def _remainder_terms(model: TrackModel, cell: Cell, gp: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    A, beta = model.beam_poles(omega)  # (2, K)
+    Lc = cell.length
+    x = cell.supports
+    delta = np.mod(x[:, None] - x[None, :], Lc)
+    rest = Lc - delta
+    s_delta, s_rest = _bernoulli_polynomials(delta / Lc), _bernoulli_polynomials(rest / Lc)
+    out = np.zeros(gp.shape + delta.shape, dtype=complex)
+    for Ab, bb in zip(A, beta):
+        out += (Ab / (2 * bb))[:, None, None] * (_phi(bb - gp, delta, Lc, s_delta) + _phi(bb + gp, rest, Lc, s_rest))
+    return out
+
+
+#: Below this |omega| [rad/s] the remainder is continued from omega1 and 2 omega1 (bloch_support_remainder).
+_OMEGA_SMALL = 1.0
+
+
+def bloch_support_remainder(model: TrackModel, cell: Cell, gp, omega) -> np.ndarray:
+    """``R = Gamma - 1 1^T / (Lc D(g', omega))`` (module notes) at nodes ``gp`` (K,): (K, n, n) [m/N].
+
+    For each partial fraction ``A_b / (g^2 - beta_b^2)`` of ``1/D`` the ``q = 0`` term is taken out of each
+    geometric series, ``R = sum_b (A_b / 2 beta_b) [phi_Delta(beta_b - g') + phi_(Lc - Delta)(beta_b + g')]``
+    with :func:`_phi` regular: no cancellation where ``D(g')`` vanishes (``g' -> 0`` with ``omega -> 0``).
+    The partial fractions themselves cancel as ``omega -> 0`` (the two bending wavenumbers meet at 0 with
+    residues of opposite sign growing as ``1/omega``); there ``R``, a function of ``omega^2`` on each side
+    of 0 (the loss ``sgn(omega)``), is continued linearly in ``omega^2`` from ``omega1`` and ``2 omega1``,
+    ``omega1 = _OMEGA_SMALL`` with the sign of ``omega`` (its second derivative is of the order of the
+    track's resonances, so the error is about ``(omega1 / omega_track)^4``).
+    """
+    gp = np.atleast_1d(np.asarray(gp, dtype=float))
+    omega = np.array(np.broadcast_to(np.asarray(omega, dtype=float), gp.shape))
+    small = np.abs(omega) < _OMEGA_SMALL
+    out = np.empty(gp.shape + (cell.bays, cell.bays), dtype=complex)
+    big = ~small
+    if big.any():
+        out[big] = _remainder_terms(model, cell, gp[big], omega[big])
+    if small.any():
+        w1 = np.where(omega[small] < 0, -_OMEGA_SMALL, _OMEGA_SMALL)
+        r1 = _remainder_terms(model, cell, gp[small], w1)
+        r2 = _remainder_terms(model, cell, gp[small], 2 * w1)
+        frac = (omega[small] ** 2 - w1**2) / (3 * w1**2)
+        out[small] = r1 + (r2 - r1) * frac[:, None, None]
+    return out
+
+
+def bloch_support_matrix(model: TrackModel, cell: Cell, gp, omega) -> np.ndarray:
+    """``Gamma(g', omega)`` (module notes) at nodes ``gp`` (K,) and frequencies ``omega`` (K,): (K, n, n) [m/N]."""
+    gp = np.atleast_1d(np.asarray(gp, dtype=float))
+    omega = np.broadcast_to(np.asarray(omega, dtype=float), gp.shape)
+    d0inv = 1.0 / model.beam_dynamic_stiffness(gp, omega)
+    return bloch_support_remainder(model, cell, gp, omega) + (d0inv / cell.length)[:, None, None]
+
+
+def _factors(model: TrackModel, cell: Cell, gp: np.ndarray, omega0: float, speed: float, m: np.ndarray):
+    """Factors of the integrands at nodes ``gp``: ``dinv`` (K, 2M+1) ``1/D_m``; ``W`` (K, n, n); ``reg0`` (K,)
+    the regularised ``p = m = 0`` integrand; ``E`` (2M+1, n) the phases ``e_mj``.
+
+    ``W = K (I + R K + c 1 1^T K)^-1``, ``c = 1/(Lc D_0)``, by Sherman-Morrison from ``B = I + R K``:
+    ``W = K B^-1 - K y z^T / (Lc D_0 + t)``, ``y = B^-1 1``, ``z^T = 1^T K B^-1``, ``t = z^T 1``, stable where
+    ``D_0 -> 0``; ``reg0 = 1 / (2 pi (D_0 + t / Lc))``.
+    """
+    omega = omega0 - gp * speed
+    Lc = cell.length
+    gm = gp[:, None] + (2 * np.pi / Lc) * m[None, :]
+    dinv = 1.0 / model.beam_dynamic_stiffness(gm, omega[:, None])
+    i0 = int(np.flatnonzero(m == 0)[0])
+    D0 = 1.0 / dinv[:, i0]
+    k = cell.support_stiffness(model, omega).T  # (K, n)
+    R = bloch_support_remainder(model, cell, gp, omega)
+    n = cell.bays
+    binv = np.linalg.inv(np.eye(n) + R * k[:, None, :])  # (I + R K)^-1
+    kb = k[:, :, None] * binv  # K B^-1
+    y = binv.sum(axis=2)  # B^-1 1
+    zt = kb.sum(axis=1)  # 1^T K B^-1
+    t = zt.sum(axis=1)
+    W = kb - (k * y)[:, :, None] * zt[:, None, :] / (Lc * D0 + t)[:, None, None]
+    reg0 = 1.0 / (2 * np.pi * (D0 + t / Lc))
+    E = np.exp(2j * np.pi * np.outer(m, cell.supports) / Lc)
+    # Column m = 0 and row p = 0 of the support term: dinv_p dinv_0 e_p^H W 1 = dinv_p (e_p^H K y) Lc / (Lc D0 + t)
+    # and dinv_0 dinv_m 1^T W e_m = dinv_m (z^T e_m) Lc / (Lc D0 + t), free of 1/D0 (W 1 vanishes with D0).
+    share = Lc / (Lc * D0 + t)
+    col0 = dinv * ((k * y) @ E.conj().T) * share[:, None]
+    row0 = dinv * (zt @ E.T) * share[:, None]
+    return _Factors(dinv, W, reg0, E, col0, row0)
+
+
+@dataclass(frozen=True)
+class _Factors:
+    """The factors of the integrands at a set of nodes (:func:`_factors`)."""
+
+    dinv: np.ndarray
+    W: np.ndarray
+    reg0: np.ndarray
+    E: np.ndarray
+    col0: np.ndarray
+    row0: np.ndarray
+
+    def support(self, p: slice | np.ndarray, m: slice | np.ndarray, i0: int) -> np.ndarray:
+        """The support term's integrand ``dinv_p dinv_m e_p^H W e_m`` of the entries ``(p[i], m[i])`` (K, len)."""
+        p, m = np.asarray(p), np.asarray(m)
+        out = np.einsum("ij,kjl,il->ki", self.E[p].conj(), self.W, self.E[m]) * self.dinv[:, p] * self.dinv[:, m]
+        out[:, m == i0] = self.col0[:, p[m == i0]]
+        out[:, p == i0] = self.row0[:, m[p == i0]]
+        return out
+
+
+def _proxy(model, cell, gp, omega0, speed, m, separations, harmonics):
+    """Integrands of the entries that refine the rule: for each separation the diagonal ``p = m`` and the
+    first off-diagonal ``p = m + 1`` with the phase ``exp(i g' d)``; last, the diagonal of ``d = 0``."""
+    f = _factors(model, cell, gp, omega0, speed, m)
+    Lc = cell.length
+    idx = np.arange(len(m))
+    diag = f.dinv / (2 * np.pi) - f.support(idx, idx, harmonics) / (2 * np.pi * Lc)
+    diag[:, harmonics] = f.reg0
+    off = -f.support(idx[1:], idx[:-1], harmonics) / (2 * np.pi * Lc)
+    cols = []
+    for d in separations:
+        ph = _separation_weight(gp, d, cell, harmonics)[:, None]
+        cols += [ph * diag, ph * off]
+    return np.concatenate(cols + [diag], axis=1)
+
+
+def _initial_panels(cell: Cell, harmonics: int, g0: float, separations):
+    dk = 2 * np.pi / cell.length
+    core = dk * (harmonics + 4)
+    h0 = dk / 4
+    dmax = max(abs(d) for d in separations)
+    if dmax:
+        h0 = min(h0, 2 * np.pi / dmax)
+        core = max(core, (1 + _TAPER) * _cross_reach(cell, harmonics))
+    edges = list(np.linspace(-core, core, int(np.ceil(2 * core / h0)) + 1))
+    if abs(g0) < core:
+        edges = [e for e in edges if abs(e - g0) > 1e-6 * h0] + [g0]
+    else:
+        x, reach = core, 2 * abs(g0)
+        while x < reach:
+            x = min(2 * x, reach)
+            edges.append(np.sign(g0) * x)
+        edges.append(g0)
+    edges = np.unique(np.array(edges))
+    lo, hi, kind = list(edges[:-1]), list(edges[1:]), [0] * (len(edges) - 1)
+    for side in (1, -1):
+        u = 1.0
+        while u > 1e-6:
+            lo.append(u / 4)
+            hi.append(u)
+            kind.append(side)
+            u /= 4
+    tails = np.array([0.0, edges[-1], -edges[0]])  # indexed by kind (-1 -> last)
+    return np.array(lo), np.array(hi), np.array(kind), tails
+
+
+def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omega0: float = 0.0,
+               separations=(0.0,), tol: float = 1e-7, max_depth: int = 40) -> WavenumberRule:
+    """The adaptive wavenumber rule of a cell for a set of wheel separations (the bisection of
+    :func:`.moving_load_reference.build_rule`, with the cell's proxies)."""
+    if not speed > 0:
+        raise ValueError(f"speed = {speed!r}: must be > 0 m/s")
+    seps = tuple(sorted(set(float(d) for d in separations) | {0.0}, key=abs))
+    m = _harmonic_range(harmonics)
+    lo, hi, kind, tails = _initial_panels(cell, harmonics, omega0 / speed, seps)
+    x, w = np.polynomial.legendre.leggauss(_GL_ORDER)
+    width = 2 * len(m) - 1
+    ncheck = width * len(seps)
+    cross = np.repeat([d != 0 for d in seps], width)
+
+    def integrate(lo_, hi_, kind_, panels=64):
+        out = []
+        for i in range(0, len(lo_), panels):
+            sl = slice(i, i + panels)
+            g, wt = _map(lo_[sl], hi_[sl], kind_[sl], x, w, tails[kind_[sl]][:, None])
+            vals = _proxy(model, cell, g.ravel(), omega0, speed, m, seps, harmonics)
+            out.append(np.einsum("pk,pkc->pc", wt, vals.reshape(g.shape + (-1,))))
+        return np.concatenate(out) if out else np.zeros((0, ncheck + len(m)), dtype=complex)
+
+    whole = integrate(lo, hi, kind)
+    accepted, l1_accepted, converged = [], 0.0, True
+    for depth in range(max_depth + 1):
+        mid = 0.5 * (lo + hi)
+        left, right = integrate(lo, mid, kind), integrate(mid, hi, kind)
+        err = np.abs(left + right - whole)[:, :ncheck]
+        l1 = np.abs(left).sum(axis=0) + np.abs(right).sum(axis=0) + l1_accepted
+        # Each entry to tol of its own L1 scale, floored at a fraction of the point receptance's: an entry
+        # that vanishes (those between harmonics of different bays on a cell of equal bays) is round-off.
+        scale = np.maximum(l1[:ncheck], _FLOOR * l1[ncheck:].max())
+        scale[cross] = np.maximum(scale[cross], 1e-3 * l1[ncheck:].max())
+        ok = (err <= tol * np.maximum(scale, 1e-300)[None, :]).all(axis=1)
+        if depth == max_depth or len(lo) + np.count_nonzero(~ok) > _MAX_PANELS:
+            converged = bool(ok.all())
+            ok[:] = True
+        accepted += [(lo[ok], mid[ok], kind[ok]), (mid[ok], hi[ok], kind[ok])]
+        l1_accepted = l1_accepted + np.abs(left[ok]).sum(axis=0) + np.abs(right[ok]).sum(axis=0)
+        bad = ~ok
+        if not bad.any():
+            break
+        lo, hi = np.concatenate([lo[bad], mid[bad]]), np.concatenate([mid[bad], hi[bad]])
+        kind = np.concatenate([kind[bad], kind[bad]])
+        whole = np.concatenate([left[bad], right[bad]])
+    lo, hi, kind = (np.concatenate([a[i] for a in accepted]) for i in range(3))
+    g, wt = _map(lo, hi, kind, x, w, tails[kind][:, None])
+    order = np.argsort(g.ravel())
+    return WavenumberRule(g.ravel()[order], wt.ravel()[order], len(lo), converged)
+
+
+def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: int, separations=(0.0,),
+                      omega0: float = 0.0, rule: WavenumberRule | None = None, tol: float = 1e-7,
+                      chunk: int = 256):
+    """The matrices ``B_d`` of each separation ``d = b - a`` (module notes) and the rule.
+
+    Returns
+    -------
+    blocks : dict float -> ndarray (2M+1, 2M+1)
+        ``alpha_{p-m}(Omega0 + m omega_c; a -> b) = exp(2 pi i (p b - m a)/Lc) B_d[p, m]``.
+    rule : WavenumberRule
+    """
+    seps = sorted(set(float(d) for d in separations), key=abs)
+    if rule is None:
+        rule = build_rule(model, cell, speed, harmonics, omega0, seps, tol)
+        if not rule.converged:
+            warnings.warn(f"wavenumber quadrature did not reach tol = {tol:g} (speed {speed:g} m/s, "
+                          f"{harmonics} harmonics of a {cell.bays}-bay cell)", RuntimeWarning, stacklevel=2)
+    m = _harmonic_range(harmonics)
+    nh, n = len(m), cell.bays
+    Lc = cell.length
+    support = {d: np.zeros((nh, nh), dtype=complex) for d in seps}
+    diag = {d: np.zeros(nh, dtype=complex) for d in seps}
+    column = {d: np.zeros(nh, dtype=complex) for d in seps}
+    row = {d: np.zeros(nh, dtype=complex) for d in seps}
+    reg00 = dict.fromkeys(seps, 0j)
+    for i in range(0, len(rule.nodes), chunk):
+        gp = rule.nodes[i:i + chunk]
+        f = _factors(model, cell, gp, omega0, speed, m)
+        left = f.E.conj()[None, :, :] * f.dinv[:, :, None]  # (K, p, j)
+        right = f.E[None, :, :] * f.dinv[:, :, None]  # (K, m, j')
+        lw = np.einsum("kpj,kjl->kpl", left, f.W)
+        K = len(gp)
+        for d in seps:
+            h = rule.weights[i:i + chunk] * _separation_weight(gp, d, cell, harmonics)
+            a = (h[:, None, None] * lw).transpose(1, 0, 2).reshape(nh, K * n)
+            support[d] += a @ right.transpose(0, 2, 1).reshape(K * n, nh)
+            column[d] += h @ f.col0
+            row[d] += h @ f.row0
+            diag[d] += h @ f.dinv
+            reg00[d] += np.dot(h, f.reg0)
+    blocks = {}
+    idx = np.arange(nh)
+    for d in seps:
+        support[d][:, harmonics], support[d][harmonics, :] = column[d], row[d]
+        B = support[d] * (-1.0 / (2 * np.pi * Lc))
+        B[idx, idx] += diag[d] / (2 * np.pi)
+        B[harmonics, harmonics] = reg00[d]
+        blocks[d] = B
+    return blocks, rule
+
+
+def moving_receptance_matrices(model: TrackModel, cell: Cell, speed: float, harmonics: int, offsets=(0.0,),
+                               omega0: float = 0.0, tol: float = 1e-7) -> np.ndarray:
+    """Moving-load receptance matrices between all wheels on a cell track.
+
+    Returns
+    -------
+    ndarray (W, W, 2M+1, 2M+1)
+        ``A[v, w, p, m] = alpha_{p-m}(Omega0 + m omega_c; a_w -> a_v)``, harmonics of
+        ``omega_c = 2 pi c / Lc`` [m/N] (``offsets`` the positions ``a_w`` at time 0, in the cell's frame).
+    """
+    a = np.asarray(offsets, dtype=float)
+    m = _harmonic_range(harmonics)
+    Lc = cell.length
+    sep = np.round(a[:, None] - a[None, :], 12)
+    blocks, _ = separation_blocks(model, cell, speed, harmonics, np.unique(sep), omega0, tol=tol)
+    A = np.empty((len(a), len(a), len(m), len(m)), dtype=complex)
+    for v in range(len(a)):
+        for w in range(len(a)):
+            A[v, w] = (np.exp(2j * np.pi * m * a[v] / Lc)[:, None] * blocks[float(sep[v, w])]
+                       * np.exp(-2j * np.pi * m * a[w] / Lc)[None, :])
+    return A
+
+
+def alpha(model: TrackModel, cell: Cell, speed: float, omega: float, a: float = 0.0, b: float = 0.0,
+          harmonics: int = 20, tol: float = 1e-9) -> np.ndarray:
+    """``alpha_n(Omega)`` for ``n = -M..M`` of one load/observer pair on a cell track [m/N], index ``n + M``."""
+    blocks, _ = separation_blocks(model, cell, speed, harmonics, (b - a,), omega, tol=tol)
+    n = _harmonic_range(harmonics)
+    return np.exp(2j * np.pi * n * b / cell.length) * blocks[float(b - a)][:, harmonics]

@@ -1,0 +1,106 @@
+"""Moving loads on a track whose period is a cell of several bays (components/cell_moving_load.py).
+
+Each check is against something computed another way: the lattice sums of one support
+(TrackModel.lattice_sum, lattice_remainder), the free rail's Green's function summed along the lattice,
+the single-bay moving-load matrices (moving_load_reference) for a cell of equal bays, and the support
+reactions of a truncated lattice solved directly (components/lattice.py) for the c -> 0 limit and the
+receptances of a cell with unequal bays and pads.
+"""
+
+import numpy as np
+import pytest
+
+from railrough.components import cell_moving_load as cm
+from railrough.components import moving_load_reference as ref
+from railrough.components.cell import Cell
+from railrough.components.lattice import free_rail_receptance, lattice_receptances
+from railrough.components.parameters import load_parameters
+from railrough.components.track import TrackModel
+
+#: A cell that is nothing special: unequal bays, unequal pads.
+UNEQUAL = Cell((0.55, 0.62, 0.58), pad_factors=(1.0, 1.6, 0.7))
+
+
+@pytest.fixture(scope="module")
+def model():
+    return TrackModel.from_parameters(load_parameters())
+
+
+def test_one_support_reduces_to_the_lattice_sum_and_its_remainder(model):
+    one = Cell((model.spacing,))
+    gp = np.array([1e-6, 1e-4, 1e-2, 0.3, 2.0, -5.0])
+    omega = np.array([-4e-5, 3.0, -0.4, 2 * np.pi * 300, 2 * np.pi * 1100, -2 * np.pi * 50])
+    moving = np.abs(omega) >= 1.0  # where the closed form of lattice_sum keeps its digits
+    np.testing.assert_allclose(cm.bloch_support_matrix(model, one, gp[moving], omega[moving])[:, 0, 0],
+                               model.lattice_sum(gp[moving], omega[moving]), rtol=1e-12)
+    near = np.abs(gp) <= np.pi / model.spacing
+    np.testing.assert_allclose(cm.bloch_support_remainder(model, one, gp[near], omega[near])[:, 0, 0],
+                               model.lattice_remainder(gp[near], omega[near]), rtol=1e-9)
+
+
+@pytest.mark.parametrize("gp, f_hz", [(0.3, 300.0), (17.0, -2000.0), (-5.0, 1100.0)])
+def test_the_bloch_matrix_is_the_free_rails_response_summed_along_the_lattice(model, gp, f_hz):
+    """Gamma_jj' = sum_p G(Delta - p Lc) exp(-i g' (Delta - p Lc)), summed over 4,000 cells (the waves decay)."""
+    omega = 2 * np.pi * f_hz
+    x, Lc = UNEQUAL.supports, UNEQUAL.length
+    p = np.arange(-4000, 4001)
+    want = np.empty((3, 3), dtype=complex)
+    for j in range(3):
+        for k in range(3):
+            r = x[j] - x[k] - p * Lc
+            want[j, k] = (free_rail_receptance(model, omega, r)[0] * np.exp(-1j * gp * r)).sum()
+    got = cm.bloch_support_matrix(model, UNEQUAL, np.array([gp]), np.array([omega]))[0]
+    np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9 * np.abs(want).max())
+
+
+@pytest.mark.parametrize("bays", [2, 3])
+def test_a_cell_of_equal_bays_is_the_single_bay_track(model, bays):
+    """Harmonic r + n m' of the cell at Omega0 is harmonic m' of one bay at Omega0 + r omega_c; harmonics of
+    different residues do not couple.  Two wheels 1.37 m apart (not a multiple of half a bay), 40 m/s."""
+    L, c, per_bay = model.spacing, 40.0, 6
+    M = bays * per_bay
+    offsets = (0.0, -1.37)
+    A = cm.moving_receptance_matrices(model, Cell.uniform(bays, L), c, M, offsets, tol=1e-9)
+    scale = np.abs(A).max()
+    h = np.arange(-M, M + 1)
+    for r in range(bays):
+        single = ref.moving_receptance_matrices(model, c, per_bay, offsets, omega0=r * 2 * np.pi * c / (bays * L),
+                                                tol=1e-10)
+        rows = [(r + bays * q + M, q + per_bay) for q in range(-per_bay, per_bay + 1) if 0 <= r + bays * q + M <= 2 * M]
+        cell_rows, bay_rows = (np.array(v) for v in zip(*rows))
+        np.testing.assert_allclose(A[:, :, cell_rows[:, None], cell_rows[None, :]],
+                                   single[:, :, bay_rows[:, None], bay_rows[None, :]], rtol=0, atol=1e-9 * scale)
+    other = (h[:, None] - h[None, :]) % bays != 0
+    assert np.abs(A[:, :, other]).max() < 1e-12 * scale
+
+
+def _lattice(model, cell, omega, cells=30):
+    xs = (cell.supports[None, :] + cell.length * np.arange(-cells, cells + 1)[:, None]).ravel()
+    k = np.tile(cell.support_stiffness(model, np.array([omega]))[:, 0], 2 * cells + 1)[:, None]
+    return lambda x_load, x_resp: lattice_receptances(model, np.array([omega]), xs, k, x_load, [x_resp])[0, 0]
+
+
+@pytest.mark.slow
+def test_a_slow_load_tends_to_the_stationary_receptance_over_the_cell(model):
+    """c -> 0: alpha_n -> the Fourier coefficients over the cell of the stationary transfer receptance
+    R(X + a, X + b), from the lattice; first order in c."""
+    omega, a, b, M = 2 * np.pi * 300.0, 0.13, 0.50, 12
+    R = _lattice(model, UNEQUAL, omega)
+    X = np.arange(256) * UNEQUAL.length / 256
+    coeff = np.fft.fft([R(x + a, x + b) for x in X]) / 256
+    want = coeff[np.arange(-M, M + 1) % 256]
+    errors = [np.abs(cm.alpha(model, UNEQUAL, c, omega, a, b, M, tol=1e-10) - want).max() / np.abs(want).max()
+              for c in (0.2, 0.05)]
+    assert errors[1] < 5e-4 and errors[0] / errors[1] == pytest.approx(4.0, rel=0.2)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("f_hz", [50.0, 300.0, 1069.0, 3000.0])
+def test_point_and_transfer_receptances_of_an_unequal_cell_agree_with_the_lattice(model, f_hz):
+    """Within 0.5 % from 50 Hz to 3 kHz (pinned-pinned included): sum_n alpha_n at 0.05 m/s against the support
+    reactions of 81 cells solved directly."""
+    omega = 2 * np.pi * f_hz
+    R = _lattice(model, UNEQUAL, omega, cells=40)
+    for a, b in ((0.21, 0.21), (0.21, 1.04)):
+        got = cm.alpha(model, UNEQUAL, 0.05, omega, a, b, 12, tol=1e-9).sum()
+        assert abs(got - R(a, b)) < 5e-3 * abs(R(a, b)), (a, b)
