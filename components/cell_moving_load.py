@@ -39,6 +39,7 @@ Doppler frequency changes sign, the tails mapped, cross-wheel integrands tapered
 from __future__ import annotations
 
 import warnings
+from functools import lru_cache
 
 import numpy as np
 
@@ -110,13 +111,20 @@ def _phi(u: np.ndarray, delta: np.ndarray, Lc: float, series: np.ndarray) -> np.
     return np.where(small, -1j * total, closed)
 
 
-def _remainder_terms(model: TrackModel, cell: Cell, gp: np.ndarray, omega: np.ndarray) -> np.ndarray:
-    A, beta = model.beam_poles(omega)  # (2, K)
+@lru_cache(maxsize=16)
+def _separations(cell: Cell):
+    """``Delta = (x_j - x_j') mod Lc``, ``Lc - Delta`` and the Bernoulli series of each (:func:`_phi`)."""
     Lc = cell.length
     x = cell.supports
     delta = np.mod(x[:, None] - x[None, :], Lc)
     rest = Lc - delta
-    s_delta, s_rest = _bernoulli_polynomials(delta / Lc), _bernoulli_polynomials(rest / Lc)
+    return delta, rest, _bernoulli_polynomials(delta / Lc), _bernoulli_polynomials(rest / Lc)
+
+
+def _remainder_terms(model: TrackModel, cell: Cell, gp: np.ndarray, omega: np.ndarray) -> np.ndarray:
+    A, beta = model.beam_poles(omega)  # (2, K)
+    Lc = cell.length
+    delta, rest, s_delta, s_rest = _separations(cell)
     out = np.zeros(gp.shape + delta.shape, dtype=complex)
     for Ab, bb in zip(A, beta):
         out += (Ab / (2 * bb))[:, None, None] * (_phi(bb - gp, delta, Lc, s_delta) + _phi(bb + gp, rest, Lc, s_rest))
@@ -210,7 +218,7 @@ class _Factors:
     def support(self, p: slice | np.ndarray, m: slice | np.ndarray, i0: int) -> np.ndarray:
         """The support term's integrand ``dinv_p dinv_m e_p^H W e_m`` of the entries ``(p[i], m[i])`` (K, len)."""
         p, m = np.asarray(p), np.asarray(m)
-        out = np.einsum("ij,kjl,il->ki", self.E[p].conj(), self.W, self.E[m]) * self.dinv[:, p] * self.dinv[:, m]
+        out = (np.matmul(self.E[p].conj(), self.W) * self.E[m]).sum(axis=2) * self.dinv[:, p] * self.dinv[:, m]
         out[:, m == i0] = self.col0[:, p[m == i0]]
         out[:, p == i0] = self.row0[:, m[p == i0]]
         return out
@@ -344,7 +352,7 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
         f = _factors(model, cell, gp, omega0, speed, m)
         left = f.E.conj()[None, :, :] * f.dinv[:, :, None]  # (K, p, j)
         right = f.E[None, :, :] * f.dinv[:, :, None]  # (K, m, j')
-        lw = np.einsum("kpj,kjl->kpl", left, f.W)
+        lw = np.matmul(left, f.W)
         K = len(gp)
         for d in seps:
             h = rule.weights[i:i + chunk] * _separation_weight(gp, d, cell, harmonics)

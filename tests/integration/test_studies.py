@@ -81,3 +81,41 @@ def test_the_ripples_are_in_the_wear_of_the_smooth_rail(ripples):
     last = ripples["rows"][0]
     assert passages == 10_000 and ripple > 8 * rest
     assert ripple / rest == pytest.approx(last[3] / last[4], rel=0.2)
+
+
+SMALL_GRID = {"numerics.grid_points": 64, "numerics.min_wavelength_m": 0.6 / 31}
+
+
+def test_the_fig8_loop_is_the_co_simulation_of_four_wheels(tmp_path):
+    """The study's exact variant grows what a run grows: four wheels, 64 points, 2 blocks of 2,500 passages."""
+    from railrough.components.parameters import load_parameters
+    from railrough.orchestrator.app.paper.growth import grow as run_growth
+    from railrough.orchestrator.app.studies import fig8_hypotheses as f8
+
+    offsets = f8.CLASS87_OFFSETS_M
+    params = load_parameters().replace(**SMALL_GRID)
+    loop = f8.grow(params, offsets, "exact", wheel_passages=20_000, blocks=2)
+    ds = run_growth(tmp_path, "four", {**SMALL_GRID, "operation.wheel_offsets_m": offsets}, passages=5000, block=2500)
+    np.testing.assert_allclose(loop, ds["roughness"].values[-1], rtol=0, atol=1e-9 * np.abs(loop).max())
+
+
+@pytest.fixture(scope="module")
+def fig8(tmp_path_factory):
+    from railrough.components.parameters import load_parameters
+    from railrough.orchestrator.app.studies import fig8_hypotheses as f8
+
+    return {(s["speed_m_s"], s["variant"]): s for s in f8.compute(load_parameters(), speeds=(40.0,))["summary"]}
+
+
+def test_only_the_wear_in_the_first_wheels_frame_gives_the_papers_lower_four_wheel_spectrum(fig8):
+    """docs/track.md, Fig. 8: the exact model and the roughness under the first wheel change the spectrum by
+    tenths of a dB; the wear placed by each wheel's offset lowers most harmonics, cancels the sleeper-passing
+    harmonics L and L/3 (offsets of 1/2, 2/3, 1/6 of a bay) and halves L/2 (|1 + 1 + 2 exp(2 pi i/3)...| = 2
+    of 4: -6.02 dB)."""
+    exact, frame, phase = (fig8[(40.0, v)] for v in ("exact", "wear in the first wheel's frame",
+                                                     "roughness under the first wheel"))
+    assert abs(exact["mean_dB"]) < 0.5 and abs(phase["mean_dB"]) < 0.5
+    assert frame["lower_fraction"] > 0.8 and frame["mean_dB"] < -6.0
+    L, L2, L3 = frame["sleeper_harmonics_dB"]
+    assert L < -20.0 and L3 < -20.0 and L2 == pytest.approx(-6.02, abs=1.0)
+    assert all(abs(v) < 1.0 for v in exact["sleeper_harmonics_dB"])
