@@ -61,15 +61,17 @@ class OperatorStore(Protocol):
     def put(self, key: str, value: np.ndarray) -> None: ...
 
 
-def operator_key(model: TrackModel, speed: float, harmonics: int, offsets, tol: float) -> str:
+def operator_key(model: TrackModel, speed: float, harmonics: int, offsets, tol: float, cell=None) -> str:
     """The key of the moving-load matrices: every parameter they depend on, and nothing else.
 
-    They depend on the track, the speed, the harmonics, the wheel positions
-    and the quadrature tolerance; not on the wheel load, the wheel mass, the
-    contact stiffness, the contact model or the creepages.
+    They depend on the track (and its cell of several bays, if any), the speed, the harmonics, the wheel
+    positions and the quadrature tolerance; not on the wheel load, the wheel mass, the contact stiffness,
+    the contact model or the creepages.
     """
     desc = {"v": _CACHE_VERSION, "track": asdict(model), "speed": float(speed), "M": int(harmonics),
             "offsets": [float(v) for v in offsets], "tol": float(tol)}
+    if cell is not None:
+        desc["cell"] = asdict(cell)
     return hashlib.sha256(json.dumps(desc, sort_keys=True).encode()).hexdigest()[:24]
 
 
@@ -125,6 +127,12 @@ class WheelTrackInteraction:
     cache : OperatorStore, optional
         Where to look up and keep the moving-load matrices (keyed by
         :func:`operator_key`); default: computed, not kept.
+    cell : Cell, optional
+        The track repeats with this cell of several bays (:class:`~.cell.Cell`) instead of one bay: the
+        period ``L`` is the cell's length, the grid keeps the point spacing of
+        ``numerics.grid_points`` per ``sleeper.spacing_m`` (``N = round(Lc / h)``), the harmonics are those
+        down to ``numerics.min_wavelength_m`` over the cell, and the matrices come from
+        :mod:`.cell_moving_load`.
 
     Notes
     -----
@@ -133,18 +141,24 @@ class WheelTrackInteraction:
     """
 
     def __init__(self, params: Parameters, speed: float | None = None,
-                 harmonics: int | None = None, cache: OperatorStore | None = None):
+                 harmonics: int | None = None, cache: OperatorStore | None = None, cell=None):
         self.params = params
         self.model = TrackModel.from_parameters(params)
+        self.cell = cell
         self.speed = float(speed if speed is not None else params.operation.speed_m_s)
         if not self.speed > 0:
             raise ValueError(f"speed = {self.speed!r}: must be > 0 m/s")
-        self.M = int(harmonics if harmonics is not None else params.harmonics)
-        self.N = params.numerics.grid_points
+        if cell is None:
+            self.L, self.N = self.model.spacing, params.numerics.grid_points
+            default_harmonics = params.harmonics
+        else:
+            self.L = cell.length
+            self.N = int(round(cell.length / (self.model.spacing / params.numerics.grid_points)))
+            default_harmonics = int(np.floor(cell.length / params.numerics.min_wavelength_m + 1e-9))
+        self.M = int(harmonics if harmonics is not None else default_harmonics)
         if not 1 <= self.M < self.N / 2:
             raise ValueError(f"harmonics = {self.M}: must lie in [1, {(self.N - 1) // 2}] "
-                             f"for numerics.grid_points = {self.N}")
-        self.L = self.model.spacing
+                             f"for {self.N} grid points over the period")
         self.offsets = -np.asarray(params.operation.wheel_offsets_m, dtype=float)
         self.W = params.wheel.static_load_N  # default static load of every wheel
         self.x = np.arange(self.N) * self.L / self.N
@@ -154,11 +168,16 @@ class WheelTrackInteraction:
 
     # ------------------------------------------------------------ build
     def _receptances(self, cache: OperatorStore | None) -> np.ndarray:
-        key = operator_key(self.model, self.speed, self.M, self.offsets, self.params.numerics.quadrature_tol)
+        tol = self.params.numerics.quadrature_tol
+        key = operator_key(self.model, self.speed, self.M, self.offsets, tol, self.cell)
         A = cache.get(key) if cache is not None else None
         if A is None:
-            A = moving_receptance_matrices(self.model, self.speed, self.M, tuple(self.offsets),
-                                           tol=self.params.numerics.quadrature_tol)
+            if self.cell is None:
+                A = moving_receptance_matrices(self.model, self.speed, self.M, tuple(self.offsets), tol=tol)
+            else:
+                from .cell_moving_load import moving_receptance_matrices as cell_matrices
+
+                A = cell_matrices(self.model, self.cell, self.speed, self.M, tuple(self.offsets), tol=tol)
             if cache is not None:
                 cache.put(key, A)
         return A
@@ -188,7 +207,7 @@ class WheelTrackInteraction:
         r = np.asarray(roughness, dtype=float)
         if r.shape != (self.N,):
             raise ValueError(f"roughness has shape {r.shape}: expected ({self.N},) "
-                             "(numerics.grid_points values over one bay)")
+                             "(the grid's values over one period: numerics.grid_points per bay)")
         if not np.all(np.isfinite(r)):
             raise ValueError("roughness contains non-finite values")
         spec = np.fft.fft(r) / self.N

@@ -70,11 +70,11 @@ TRANSIENT_STEP_CELLS = 1.0
 
 # ------------------------------------------------------------- inputs -----
 
-def _check_inputs(params, force, roughness, creepage_long, creepage_lat, spin, model):
+def _check_inputs(params, force, roughness, creepage_long, creepage_lat, spin, model, points=None):
     model = params.contact.model if model is None else model
     if model not in MODELS:
         raise ValueError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
-    N = int(params.numerics.grid_points)
+    N = int(params.numerics.grid_points if points is None else points)
     F = np.asarray(force, dtype=float)
     if F.ndim == 1:
         F = F[None, :]
@@ -211,13 +211,13 @@ def _periodic_interp(values, pos, L):
 
 
 def _transient_wheel(params, F_w, kappa, roughness, xi, N, h, V,
-                     points_per_half_length=None, normal="hertz"):
+                     points_per_half_length=None, normal="hertz", period=None):
     if points_per_half_length is None:
         points_per_half_length = TRANSIENT_POINTS_PER_HALF_LENGTH
     el, on, _ = _hertz_positions(params, F_w, kappa, "transient2d")
     if not on.any() or xi == 0.0:
         return np.zeros(N)
-    L = params.sleeper.spacing_m
+    L = params.sleeper.spacing_m if period is None else period
     width = params.contact.width_m
     mu = params.contact.friction_coefficient
     R = params.wheel.radius_m
@@ -299,7 +299,7 @@ def _transient_wheel(params, F_w, kappa, roughness, xi, N, h, V,
 
 
 def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, model=None, speed=None,
-                 static_load=None):
+                 static_load=None, period_m=None):
     """Rail wear depth along the bay after one passage of all wheels.
 
     Parameters
@@ -324,6 +324,10 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
     static_load : float or array (W,), optional
         Static wheel loads [N] (the scale of the force floor of the patch-curvature
         iteration); default ``params.wheel.static_load_N``.
+    period_m : float, optional
+        The period of the grid [m] when it is not one sleeper bay (a cell of several bays,
+        :class:`~railrough.components.cell.Cell`): the grid is then the ``N`` points of ``roughness``
+        over it; default ``params.sleeper.spacing_m`` and ``params.numerics.grid_points``.
 
     Returns
     -------
@@ -345,10 +349,12 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
     transient2d) use the longitudinal creepage only; the patch has the
     constant width ``params.contact.width_m``.
     """
+    points = None if period_m is None else np.size(roughness)
     model, F, r, xi, eta, phi = _check_inputs(params, force, roughness, creepage_long,
-                                              creepage_lat, spin, model)
+                                              creepage_lat, spin, model, points)
     N = r.size
-    h = params.sleeper.spacing_m / N
+    period = params.sleeper.spacing_m if period_m is None else float(period_m)
+    h = period / N
     V = _checked_positive("speed", params.operation.speed_m_s if speed is None else speed, "m/s")
     loads = np.broadcast_to(np.asarray(params.wheel.static_load_N if static_load is None else static_load,
                                        dtype=float), (F.shape[0],))
@@ -371,7 +377,7 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
         elif model == "fastsim":
             wear += _fastsim_wheel(params, F[w], kappa, xi[w], eta[w], phi[w], N, h, V)
         else:
-            wear += _transient_wheel(params, F[w], kappa, r, xi[w], N, h, V)
+            wear += _transient_wheel(params, F[w], kappa, r, xi[w], N, h, V, period=period)
     return wear
 
 

@@ -104,3 +104,27 @@ def test_point_and_transfer_receptances_of_an_unequal_cell_agree_with_the_lattic
     for a, b in ((0.21, 0.21), (0.21, 1.04)):
         got = cm.alpha(model, UNEQUAL, 0.05, omega, a, b, 12, tol=1e-9).sum()
         assert abs(got - R(a, b)) < 5e-3 * abs(R(a, b)), (a, b)
+
+
+SMALL = {"numerics.grid_points": 64, "numerics.min_wavelength_m": 0.06,  # 10 harmonics per bay
+         "numerics.quadrature_tol": 1e-10}  # both quadratures well within the 1e-8 compared
+
+
+@pytest.mark.parametrize("bays", [1, 2, pytest.param(5, marks=pytest.mark.slow)])
+def test_equal_bays_give_the_single_bay_forces_and_growth(bays):
+    """Forces on a rough rail and 3 blocks of growth: the cell's, over its n bays, are the single bay's
+    repeated (two wheels 1.37 m apart, a random profile: nothing special)."""
+    from railrough.components.interaction import WheelTrackInteraction
+    from railrough.orchestrator.app.studies import loop
+
+    params = load_parameters().replace(**SMALL, **{"operation.wheel_offsets_m": [0.0, 1.37]})
+    bay = WheelTrackInteraction(params)
+    cell = WheelTrackInteraction(params, cell=Cell.uniform(bays, params.sleeper.spacing_m))
+    assert (cell.N, cell.M) == (bays * bay.N, bays * bay.M)
+    r = 1e-6 * np.random.default_rng(5).normal(size=bay.N)
+    f_bay, f_cell = bay.solve(r).force, cell.solve(np.tile(r, bays)).force
+    fluctuation = np.ptp(f_bay)
+    np.testing.assert_allclose(f_cell, np.tile(f_bay, bays), rtol=0, atol=1e-8 * fluctuation)
+    grown_bay = loop.grow(params, bay, 30_000, 3, initial=r)
+    grown_cell = loop.grow(params, cell, 30_000, 3, initial=np.tile(r, bays))
+    np.testing.assert_allclose(grown_cell, np.tile(grown_bay, bays), rtol=0, atol=1e-8 * np.ptp(grown_bay))

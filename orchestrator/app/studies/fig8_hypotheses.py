@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from . import loop
 from ..paper.fig8 import CLASS87_OFFSETS_M, K_MAX, SPEEDS, compare
 from ..paper.output import save_csv
 from ..style import DOUBLE, pyplot, save_png
@@ -58,28 +59,12 @@ def _interaction(params, variant: str):
 
 def grow(params, offsets, variant: str, wheel_passages: int = WHEEL_PASSAGES, blocks: int = BLOCKS) -> np.ndarray:
     """The rail profile after ``wheel_passages`` wheel passages from a smooth rail, grown in ``blocks`` blocks
-    by the loop of a run (forces, then each wheel's wear at its rail position, then the store), in the way
-    ``variant`` names (module notes)."""
-    from railrough.components.contact.wear import passage_wear
-    from railrough.components.roughness import integrate_block
-
+    by the loop of a run (:mod:`.loop`), in the way ``variant`` names (module notes)."""
     p = params.replace(**{"operation.wheel_offsets_m": list(offsets)})
     n, L = p.numerics.grid_points, p.sleeper.spacing_m
-    interaction = _interaction(p, variant)
-    wheels = len(offsets)
-    xi = np.full(1, p.contact.creepage_long)
-    zero = np.zeros(1)
     shifts = np.rint(np.mod(np.asarray(offsets) / L, 1.0) * n).astype(int)
-    block = wheel_passages / wheels / blocks
-    r = np.zeros(n)
-    for _ in range(blocks):
-        force = interaction.solve(r).force
-        wear = np.zeros(n)
-        for w in range(wheels):
-            own = passage_wear(p, force[w:w + 1], r, xi, zero, zero)
-            wear += np.roll(own, shifts[w]) if variant == "wear in the first wheel's frame" else own
-        r = integrate_block(r, wear, block)
-    return r
+    place = (lambda w, wear: np.roll(wear, shifts[w])) if variant == "wear in the first wheel's frame" else None
+    return loop.grow(p, _interaction(p, variant), wheel_passages / len(offsets), blocks, place)
 
 
 def compute(params, speeds=SPEEDS, variants=VARIANTS, **kwargs) -> dict[str, Any]:
