@@ -119,3 +119,48 @@ def test_only_the_wear_in_the_first_wheels_frame_gives_the_papers_lower_four_whe
     L, L2, L3 = frame["sleeper_harmonics_dB"]
     assert L < -20.0 and L3 < -20.0 and L2 == pytest.approx(-6.02, abs=1.0)
     assert all(abs(v) < 1.0 for v in exact["sleeper_harmonics_dB"])
+
+
+@pytest.fixture(scope="module")
+def scatter(tmp_path_factory):
+    from railrough.components.parameters import load_parameters
+    from railrough.orchestrator.app.studies import sleeper_scatter as ss
+
+    out = tmp_path_factory.mktemp("scatter")
+    params = load_parameters().replace(**{"numerics.grid_points": 64, "numerics.min_wavelength_m": 0.06})
+    kwargs = dict(spacing=(0.0, 0.10), pads=(0.40,), seeds=(1, 2), bays=3, min_wavelength_m=0.06, passages=20_000,
+                  blocks=2)
+    return ss, params, kwargs, ss.compute(out, params, **kwargs)
+
+
+def test_scatter_fills_the_bands_a_single_bay_leaves_empty(scatter):
+    ss, _, _, r = scatter
+    ref = np.isfinite(r["reference"]["level"])
+    assert ref.any() and not ref.all()
+    for s in r["summary"]:  # energy between the bay's harmonics: more bands hold roughness, none fewer
+        filled = np.isfinite(s["level_dB"])
+        assert np.all(filled[ref]) and filled.sum() > ref.sum(), s["kind"]
+
+
+def test_the_scatter_figures_come_from_the_runs(scatter, tmp_path):
+    """The 10 % spacing case of seed 2, grown again on its own, gives the band levels the study keeps; the
+    differences are from the equal cell, which is the single bay repeated."""
+    from railrough.components.roughness import band_levels
+
+    ss, params, kwargs, r = scatter
+    p = params.replace(**{"operation.speed_m_s": ss.SPEED_M_S, "numerics.min_wavelength_m": kwargs["min_wavelength_m"]})
+    L = p.sleeper.spacing_m
+    cell = ss.cell_for("spacing", 0.10, 2, L, kwargs["bays"])
+    assert len(set(cell.bays_m)) == kwargs["bays"] and cell.length == pytest.approx(kwargs["bays"] * L)
+    again = ss.grow_on(p, cell, None, kwargs["bays"], kwargs["passages"], kwargs["blocks"])
+    np.testing.assert_allclose(band_levels(again, cell.length).level_dB, r["runs"][("spacing", 0.10, 2)]["level"],
+                               rtol=1e-12)
+    equal = ss.grow_on(p, None, None, kwargs["bays"], kwargs["passages"], kwargs["blocks"])
+    ref = r["reference"]["level"]
+    known = np.isfinite(ref)
+    np.testing.assert_allclose(band_levels(equal, cell.length).level_dB[known], ref[known], rtol=1e-9)
+    own = band_levels(equal[: equal.size // kwargs["bays"]], L)
+    assert known.sum() == np.isfinite(own.level_dB).sum()  # the single bay's bands, no others
+    (spacing,) = [s for s in r["summary"] if s["kind"] == "spacing"]
+    runs = [r["runs"][("spacing", 0.10, seed)]["level"] for seed in kwargs["seeds"]]
+    np.testing.assert_allclose(spacing["mean_dB"], np.mean(runs, axis=0) - r["reference"]["level"])

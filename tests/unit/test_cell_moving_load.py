@@ -115,7 +115,7 @@ def test_equal_bays_give_the_single_bay_forces_and_growth(bays):
     """Forces on a rough rail and 3 blocks of growth: the cell's, over its n bays, are the single bay's
     repeated (two wheels 1.37 m apart, a random profile: nothing special)."""
     from railrough.components.interaction import WheelTrackInteraction
-    from railrough.orchestrator.app.studies import loop
+    from railrough.orchestrator.app.studies import _loop as loop
 
     params = load_parameters().replace(**SMALL, **{"operation.wheel_offsets_m": [0.0, 1.37]})
     bay = WheelTrackInteraction(params)

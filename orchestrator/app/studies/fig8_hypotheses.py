@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from . import loop
+from . import _loop as loop
 from ..paper.fig8 import CLASS87_OFFSETS_M, K_MAX, SPEEDS, compare
 from ..paper.output import save_csv
 from ..style import DOUBLE, pyplot, save_png
@@ -59,7 +59,7 @@ def _interaction(params, variant: str):
 
 def grow(params, offsets, variant: str, wheel_passages: int = WHEEL_PASSAGES, blocks: int = BLOCKS) -> np.ndarray:
     """The rail profile after ``wheel_passages`` wheel passages from a smooth rail, grown in ``blocks`` blocks
-    by the loop of a run (:mod:`.loop`), in the way ``variant`` names (module notes)."""
+    by the loop of a run (:mod:`._loop`), in the way ``variant`` names (module notes)."""
     p = params.replace(**{"operation.wheel_offsets_m": list(offsets)})
     n, L = p.numerics.grid_points, p.sleeper.spacing_m
     shifts = np.rint(np.mod(np.asarray(offsets) / L, 1.0) * n).astype(int)
