@@ -46,13 +46,12 @@ import numpy as np
 from dataclasses import dataclass
 
 from .cell import Cell
-from .moving_load_reference import WavenumberRule, _map, _taper
+from .moving_load_reference import WavenumberRule, _initial_panels, _map, _taper, bisect_panels
 from .track import TrackModel
 
 __all__ = ["bloch_support_matrix", "bloch_support_remainder", "build_rule", "separation_blocks", "moving_receptance_matrices", "alpha"]
 
 _GL_ORDER = 8
-_MAX_PANELS = 200_000
 # Cross-wheel integrands are integrated up to the wavenumber of bay harmonic _CROSS_HARMONICS and tapered
 # over a further _TAPER of it (the reach of :mod:`.moving_load_reference` for a cell of equal bays).
 _CROSS_HARMONICS = 120
@@ -240,36 +239,6 @@ def _proxy(model, cell, gp, omega0, speed, m, separations, harmonics):
     return np.concatenate(cols + [diag], axis=1)
 
 
-def _initial_panels(cell: Cell, harmonics: int, g0: float, separations):
-    dk = 2 * np.pi / cell.length
-    core = dk * (harmonics + 4)
-    h0 = dk / 4
-    dmax = max(abs(d) for d in separations)
-    if dmax:
-        h0 = min(h0, 2 * np.pi / dmax)
-        core = max(core, (1 + _TAPER) * _cross_reach(cell, harmonics))
-    edges = list(np.linspace(-core, core, int(np.ceil(2 * core / h0)) + 1))
-    if abs(g0) < core:
-        edges = [e for e in edges if abs(e - g0) > 1e-6 * h0] + [g0]
-    else:
-        x, reach = core, 2 * abs(g0)
-        while x < reach:
-            x = min(2 * x, reach)
-            edges.append(np.sign(g0) * x)
-        edges.append(g0)
-    edges = np.unique(np.array(edges))
-    lo, hi, kind = list(edges[:-1]), list(edges[1:]), [0] * (len(edges) - 1)
-    for side in (1, -1):
-        u = 1.0
-        while u > 1e-6:
-            lo.append(u / 4)
-            hi.append(u)
-            kind.append(side)
-            u /= 4
-    tails = np.array([0.0, edges[-1], -edges[0]])  # indexed by kind (-1 -> last)
-    return np.array(lo), np.array(hi), np.array(kind), tails
-
-
 def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omega0: float = 0.0,
                separations=(0.0,), tol: float = 1e-7, max_depth: int = 40) -> WavenumberRule:
     """The adaptive wavenumber rule of a cell for a set of wheel separations (the bisection of
@@ -278,7 +247,7 @@ def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omeg
         raise ValueError(f"speed = {speed!r}: must be > 0 m/s")
     seps = tuple(sorted(set(float(d) for d in separations) | {0.0}, key=abs))
     m = _harmonic_range(harmonics)
-    lo, hi, kind, tails = _initial_panels(cell, harmonics, omega0 / speed, seps)
+    lo, hi, kind, tails = _initial_panels(cell.length, harmonics, omega0 / speed, seps, _cross_reach(cell, harmonics))
     x, w = np.polynomial.legendre.leggauss(_GL_ORDER)
     width = 2 * len(m) - 1
     ncheck = width * len(seps)
@@ -293,30 +262,9 @@ def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omeg
             out.append(np.einsum("pk,pkc->pc", wt, vals.reshape(g.shape + (-1,))))
         return np.concatenate(out) if out else np.zeros((0, ncheck + len(m)), dtype=complex)
 
-    whole = integrate(lo, hi, kind)
-    accepted, l1_accepted, converged = [], 0.0, True
-    for depth in range(max_depth + 1):
-        mid = 0.5 * (lo + hi)
-        left, right = integrate(lo, mid, kind), integrate(mid, hi, kind)
-        err = np.abs(left + right - whole)[:, :ncheck]
-        l1 = np.abs(left).sum(axis=0) + np.abs(right).sum(axis=0) + l1_accepted
-        # Each entry to tol of its own L1 scale, floored at a fraction of the point receptance's: an entry
-        # that vanishes (those between harmonics of different bays on a cell of equal bays) is round-off.
-        scale = np.maximum(l1[:ncheck], _FLOOR * l1[ncheck:].max())
-        scale[cross] = np.maximum(scale[cross], 1e-3 * l1[ncheck:].max())
-        ok = (err <= tol * np.maximum(scale, 1e-300)[None, :]).all(axis=1)
-        if depth == max_depth or len(lo) + np.count_nonzero(~ok) > _MAX_PANELS:
-            converged = bool(ok.all())
-            ok[:] = True
-        accepted += [(lo[ok], mid[ok], kind[ok]), (mid[ok], hi[ok], kind[ok])]
-        l1_accepted = l1_accepted + np.abs(left[ok]).sum(axis=0) + np.abs(right[ok]).sum(axis=0)
-        bad = ~ok
-        if not bad.any():
-            break
-        lo, hi = np.concatenate([lo[bad], mid[bad]]), np.concatenate([mid[bad], hi[bad]])
-        kind = np.concatenate([kind[bad], kind[bad]])
-        whole = np.concatenate([left[bad], right[bad]])
-    lo, hi, kind = (np.concatenate([a[i] for a in accepted]) for i in range(3))
+    # Each entry to tol of its own L1 scale, floored at a fraction of the point receptance's: an entry that
+    # vanishes (those between harmonics of different bays on a cell of equal bays) is round-off.
+    lo, hi, kind, converged = bisect_panels(integrate, lo, hi, kind, ncheck, cross, tol, max_depth, _FLOOR)
     g, wt = _map(lo, hi, kind, x, w, tails[kind][:, None])
     order = np.argsort(g.ravel())
     return WavenumberRule(g.ravel()[order], wt.ravel()[order], len(lo), converged)

@@ -180,14 +180,16 @@ def _map(lo, hi, kind, x, w, tail):
     return g, wt * jac
 
 
-def _initial_panels(L, harmonics, g0, separations):
+def _initial_panels(L, harmonics, g0, separations, reach=None):
+    """Panels of width ``2 pi / (4 L)`` over the harmonics' core (and ``(1 + _TAPER) reach`` for the cross-wheel
+    integrands, ``reach`` by default :func:`_cross_reach`), a breakpoint at ``g0``, and the two mapped tails."""
     dk = 2 * np.pi / L
     core = dk * (harmonics + 4)
     h0 = dk / 4
     dmax = max(abs(d) for d in separations)
     if dmax:
         h0 = min(h0, 2 * np.pi / dmax)
-        core = max(core, (1 + _TAPER) * _cross_reach(L, harmonics))
+        core = max(core, (1 + _TAPER) * (_cross_reach(L, harmonics) if reach is None else reach))
     edges = list(np.linspace(-core, core, int(np.ceil(2 * core / h0)) + 1))
     if abs(g0) < core:
         # The breakpoint replaces any grid edge it (nearly) coincides with.
@@ -209,6 +211,47 @@ def _initial_panels(L, harmonics, g0, separations):
             u /= 4
     tails = np.array([0.0, edges[-1], -edges[0]])  # indexed by kind (-1 -> last)
     return np.array(lo), np.array(hi), np.array(kind), tails
+
+
+def bisect_panels(integrate, lo, hi, kind, ncheck: int, cross: np.ndarray, tol: float, max_depth: int,
+                  floor: float = 0.0):
+    """Bisect panels until each agrees with its two halves (the adaptive rule of :func:`build_rule`).
+
+    ``integrate(lo, hi, kind)`` gives each panel's integrals of the ``ncheck`` proxy entries followed by the
+    point receptance's diagonal.  A panel is kept when every proxy's change is within ``tol`` times its L1
+    scale; a cross-wheel proxy (``cross``) is held to at least ``1e-3`` of the point receptance's largest L1
+    scale, every proxy to at least ``floor`` of it.  Returns the kept panels ``lo, hi, kind`` and whether
+    every one converged (False: the depth or panel limit was reached somewhere).
+    """
+    whole = integrate(lo, hi, kind)
+    accepted = []
+    l1_accepted = 0.0
+    converged = True
+    for depth in range(max_depth + 1):
+        mid = 0.5 * (lo + hi)
+        left = integrate(lo, mid, kind)
+        right = integrate(mid, hi, kind)
+        fine = left + right
+        err = np.abs(fine - whole)[:, :ncheck]
+        l1 = np.abs(left).sum(axis=0) + np.abs(right).sum(axis=0) + l1_accepted
+        scale = np.maximum(l1[:ncheck], floor * l1[ncheck:].max())
+        scale[cross] = np.maximum(scale[cross], 1e-3 * l1[ncheck:].max())
+        within = err <= tol * np.maximum(scale, 1e-300)[None, :]
+        ok = within.all(axis=1)
+        if depth == max_depth or len(lo) + np.count_nonzero(~ok) > _MAX_PANELS:
+            converged = bool(ok.all())
+            ok[:] = True
+        accepted += [(lo[ok], mid[ok], kind[ok]), (mid[ok], hi[ok], kind[ok])]
+        l1_accepted = l1_accepted + np.abs(left[ok]).sum(axis=0) + np.abs(right[ok]).sum(axis=0)
+        bad = ~ok
+        if not bad.any():
+            break
+        lo = np.concatenate([lo[bad], mid[bad]])
+        hi = np.concatenate([mid[bad], hi[bad]])
+        kind = np.concatenate([kind[bad], kind[bad]])
+        whole = np.concatenate([left[bad], right[bad]])
+    lo, hi, kind = (np.concatenate([a[i] for a in accepted]) for i in range(3))
+    return lo, hi, kind, converged
 
 
 def build_rule(
@@ -266,34 +309,7 @@ def build_rule(
             out.append(np.einsum("pk,pkc->pc", wt, vals.reshape(g.shape + (-1,))))
         return np.concatenate(out) if out else np.zeros((0, ncheck + len(m)), dtype=complex)
 
-    whole = integrate(lo, hi, kind)
-    accepted = []
-    l1_accepted = 0.0
-    converged = True
-    for depth in range(max_depth + 1):
-        mid = 0.5 * (lo + hi)
-        left = integrate(lo, mid, kind)
-        right = integrate(mid, hi, kind)
-        fine = left + right
-        err = np.abs(fine - whole)[:, :ncheck]
-        l1 = np.abs(left).sum(axis=0) + np.abs(right).sum(axis=0) + l1_accepted
-        scale = l1[:ncheck].copy()
-        scale[cross] = np.maximum(scale[cross], 1e-3 * l1[ncheck:].max())
-        within = err <= tol * np.maximum(scale, 1e-300)[None, :]
-        ok = within.all(axis=1)
-        if depth == max_depth or len(lo) + np.count_nonzero(~ok) > _MAX_PANELS:
-            converged = bool(ok.all())
-            ok[:] = True
-        accepted += [(lo[ok], mid[ok], kind[ok]), (mid[ok], hi[ok], kind[ok])]
-        l1_accepted = l1_accepted + np.abs(left[ok]).sum(axis=0) + np.abs(right[ok]).sum(axis=0)
-        bad = ~ok
-        if not bad.any():
-            break
-        lo = np.concatenate([lo[bad], mid[bad]])
-        hi = np.concatenate([mid[bad], hi[bad]])
-        kind = np.concatenate([kind[bad], kind[bad]])
-        whole = np.concatenate([left[bad], right[bad]])
-    lo, hi, kind = (np.concatenate([a[i] for a in accepted]) for i in range(3))
+    lo, hi, kind, converged = bisect_panels(integrate, lo, hi, kind, ncheck, cross, tol, max_depth)
     g, wt = _map(lo, hi, kind, x, w, tails[kind][:, None])
     order = np.argsort(g.ravel())
     return WavenumberRule(g.ravel()[order], wt.ravel()[order], len(lo), converged)
