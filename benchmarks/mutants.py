@@ -252,6 +252,14 @@ MUTANTS = (
     Mutant("a cell's supports take each other's pads", "components/cell.py",
            "enumerate(zip(self.pad_factors, self.ballast_factors", "enumerate(zip(self.pad_factors[::-1], self.ballast_factors",
            ("tests/unit/test_cell.py",)),
+    Mutant("a scattered cell is not rescaled to its nominal length", "components/cell.py",
+           "lengths = np.clip(lengths * (bays * spacing / lengths.sum()), *BAY_RANGE_M)",
+           "lengths = np.clip(lengths, *BAY_RANGE_M)", ("tests/unit/test_cell.py",)),
+    Mutant("the Fig. 8 variant leaves each wheel's wear where it is", "orchestrator/app/studies/fig8_hypotheses.py",
+           "place = (lambda w, wear: np.roll(wear, shifts[w]))", "place = (lambda w, wear: wear)",
+           ("tests/integration/test_studies.py",)),
+    Mutant("the sleeper-scatter study keeps the first seed's change as the mean", "orchestrator/app/studies/sleeper_scatter.py",
+           '"mean_dB": diff.mean(axis=0)', '"mean_dB": diff[0]', ("tests/integration/test_studies.py",)),
 )
 
 
