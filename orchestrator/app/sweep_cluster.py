@@ -80,7 +80,13 @@ class SweepCluster:
 
     @property
     def workers(self) -> int:
-        return len(self.client.scheduler_info(n_workers=-1)["workers"]) if self.client is not None else 0
+        if self.client is None:
+            return 0
+        try:
+            info = self.client.scheduler_info(n_workers=-1)  # every worker (newer dask lists a few by default)
+        except TypeError:  # dask before the argument: every worker anyway
+            info = self.client.scheduler_info()
+        return len(info["workers"])
 
     def __enter__(self) -> "SweepCluster":
         t0 = time.perf_counter()
