@@ -164,3 +164,17 @@ def test_the_scatter_figures_come_from_the_runs(scatter, tmp_path):
     (spacing,) = [s for s in r["summary"] if s["kind"] == "spacing"]
     runs = [r["runs"][("spacing", 0.10, seed)]["level"] for seed in kwargs["seeds"]]
     np.testing.assert_allclose(spacing["mean_dB"], np.mean(runs, axis=0) - r["reference"]["level"])
+
+
+def test_the_scatter_study_takes_a_scenarios_settings_with_a_run_table(tmp_path):
+    """The settings of a scenario with a [run] table (as `railrough study --scenario` gives them) do not break the
+    study; its physics is the parameter set's (a soft pad grows less at the sleeper-passing wavelength)."""
+    from railrough.components.parameters import load_parameters
+    from railrough.orchestrator.app.studies import sleeper_scatter as ss
+
+    small = {"numerics.grid_points": 64, "numerics.min_wavelength_m": 0.06}
+    kwargs = dict(spacing=(0.0,), pads=(), seeds=(1,), bays=2, min_wavelength_m=0.06, passages=20_000, blocks=2)
+    soft = load_parameters().replace(**small, **{"pad.stiffness_N_m": 7e7})
+    r = ss.compute(tmp_path / "soft", soft, {"pad.stiffness_N_m": 7e7, "run.passages": 5000.0}, **kwargs)
+    table1 = ss.compute(tmp_path / "t1", load_parameters().replace(**small), None, **kwargs)
+    assert r["reference"]["rms"] < 0.9 * table1["reference"]["rms"]

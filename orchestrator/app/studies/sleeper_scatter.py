@@ -69,8 +69,9 @@ def compute(out_dir: Path, params, settings: dict[str, Any] | None = None, spaci
     from railrough.components.operator_cache import OperatorCache
     from railrough.components.roughness import band_levels, rms
 
-    p = params.replace(**{**(settings or {}), "operation.speed_m_s": SPEED_M_S,
-                          "numerics.min_wavelength_m": min_wavelength_m, "operation.wheel_offsets_m": [0.0]})
+    # ``params`` holds the scenario's physics already; its [run] settings are the study's own here.
+    p = params.replace(**{"operation.speed_m_s": SPEED_M_S, "numerics.min_wavelength_m": min_wavelength_m,
+                          "operation.wheel_offsets_m": [0.0]})
     cache = OperatorCache(Path(out_dir) / "sleeper_scatter_runs" / "operators")
     L = p.sleeper.spacing_m
     runs = {}
