@@ -22,11 +22,13 @@ baseline measured in this run:
 
 With ``--cells``, the moving-load matrices of one wheel on cells of n bays
 (railrough.components.cell_moving_load; bays of 0.6 m with a 5 % spacing
-scatter, seed 1) with --cell-harmonics harmonics per bay (n times as many
-per cell), for each n given, against the single bay's fast and first
-methods measured in the same run:
+scatter, seed 1; --cell-wheels 4: the four wheels of a Class 87) with
+--cell-harmonics harmonics per bay (n times as many per cell), for each n
+given, against the single bay's fast and first methods measured in the same
+run:
 
     python benchmarks/track.py --cells 1 2 5 10 --cell-harmonics 20
+    python benchmarks/track.py --cells 2 5 --cell-harmonics 20 --cell-wheels 4
 """
 
 from __future__ import annotations
@@ -115,24 +117,25 @@ def case(wheels: int, harmonics: int, speed: float, repeat: int, updates: int) -
           f"{t_dense * 1e3:8.3f} ms   speed-up x{t_dense / t_lu:6.1f}   (system size {fast.matrix.shape[0]})")
 
 
-def cells(bays: list[int], per_bay: int, speed: float) -> None:
+def cells(bays: list[int], per_bay: int, speed: float, wheels: int = 1) -> None:
     from railrough.components import cell_moving_load
     from railrough.components.cell import Cell
 
     model = TrackModel.from_parameters(load_parameters())
     tol = load_parameters().numerics.quadrature_tol
-    t_fast, _ = _best(lambda: moving_load.moving_receptance_matrices(model, speed, per_bay, (0.0,), tol=tol), 2)
-    t_ref, _ = _best(lambda: moving_load_reference.moving_receptance_matrices(model, speed, per_bay, (0.0,),
+    offsets = tuple(-d for d in CLASS87_OFFSETS[:wheels])
+    t_fast, _ = _best(lambda: moving_load.moving_receptance_matrices(model, speed, per_bay, offsets, tol=tol), 2)
+    t_ref, _ = _best(lambda: moving_load_reference.moving_receptance_matrices(model, speed, per_bay, offsets,
                                                                              tol=tol), 2)
-    print(f"cells, one wheel at {speed:g} m/s, {per_bay} harmonics per bay, tol {tol:g}; one bay: fast method "
+    print(f"cells, {wheels} wheel(s) at {speed:g} m/s, {per_bay} harmonics per bay, tol {tol:g}; one bay: fast method "
           f"{t_fast:.2f} s, first method {t_ref:.2f} s")
     for n in bays:
         cell = Cell.scattered(n, 0.6, 0.05, seed=1) if n > 1 else Cell((0.6,))
         t0 = time.perf_counter()
-        _, rule = cell_moving_load.separation_blocks(model, cell, speed, per_bay * n, (0.0,), tol=tol)
+        cell_moving_load.moving_receptance_matrices(model, cell, speed, per_bay * n, offsets, tol=tol)
         dt = time.perf_counter() - t0
         print(f"  {n:3d} bays, {per_bay * n:5d} harmonics: {dt:8.2f} s = {dt / t_ref:7.1f} x the first method on one "
-              f"bay, {dt / t_fast:8.1f} x the fast one; {len(rule.nodes)} nodes, converged {rule.converged}")
+              f"bay, {dt / t_fast:8.1f} x the fast one")
 
 
 def main():
@@ -144,9 +147,10 @@ def main():
     ap.add_argument("--updates", type=int, default=200)
     ap.add_argument("--cells", type=int, nargs="+", default=None, metavar="N", help="bays per cell (see above)")
     ap.add_argument("--cell-harmonics", type=int, default=20, help="harmonics per bay of the cells")
+    ap.add_argument("--cell-wheels", type=int, default=1, choices=[1, 4], help="one wheel, or the four of a Class 87")
     args = ap.parse_args()
     if args.cells:
-        cells(args.cells, args.cell_harmonics, args.speed)
+        cells(args.cells, args.cell_harmonics, args.speed, args.cell_wheels)
         return
     for wheels in args.wheels:
         case(wheels, args.harmonics, args.speed, args.repeat, args.updates)
