@@ -131,11 +131,13 @@ def cells(bays: list[int], per_bay: int, speed: float, wheels: int = 1) -> None:
           f"{t_fast:.2f} s, first method {t_ref:.2f} s")
     for n in bays:
         cell = Cell.scattered(n, 0.6, 0.05, seed=1) if n > 1 else Cell((0.6,))
+        a = np.asarray(offsets)
+        separations = np.unique(np.round(a[:, None] - a[None, :], 12))
         t0 = time.perf_counter()
-        cell_moving_load.moving_receptance_matrices(model, cell, speed, per_bay * n, offsets, tol=tol)
+        _, rule = cell_moving_load.separation_blocks(model, cell, speed, per_bay * n, separations, tol=tol)
         dt = time.perf_counter() - t0
         print(f"  {n:3d} bays, {per_bay * n:5d} harmonics: {dt:8.2f} s = {dt / t_ref:7.1f} x the first method on one "
-              f"bay, {dt / t_fast:8.1f} x the fast one")
+              f"bay, {dt / t_fast:8.1f} x the fast one; {len(rule.nodes)} nodes")
 
 
 def main():
