@@ -33,7 +33,10 @@ form ``1 / (2 pi (D_0 + t / Lc))``, ``t = 1^T K (I + R K)^{-1} 1``, in which the
 terms at ``D_0 -> 0`` cancel (:mod:`.moving_load_reference` does the same for one support).
 
 Quadrature as in :mod:`.moving_load_reference`: adaptive Gauss-Legendre panels, a breakpoint where the
-Doppler frequency changes sign, the tails mapped, cross-wheel integrands tapered beyond a reach.
+Doppler frequency changes sign, the tails mapped, cross-wheel integrands tapered beyond a reach.  For
+``Omega0 = 0`` (the periodic interaction) ``D``, ``Gamma`` and ``K`` at ``(-g', -w)`` are the conjugates
+of their values at ``(g', w)``, so the integrand of entry ``(p, m)`` at ``-g'`` is the conjugate of that of
+``(-p, -m)`` at ``g'``: the rule covers ``g' >= 0`` and ``B[p, m] = S[p, m] + conj S[-p, -m]``.
 """
 
 from __future__ import annotations
@@ -46,7 +49,8 @@ import numpy as np
 from dataclasses import dataclass
 
 from .cell import Cell
-from .moving_load_reference import WavenumberRule, _initial_panels, _map, _taper, bisect_panels
+from .moving_load import WavenumberRule
+from .moving_load_reference import _initial_panels, _map, _taper, bisect_panels
 from .track import TrackModel
 
 __all__ = ["bloch_support_matrix", "bloch_support_remainder", "build_rule", "separation_blocks", "moving_receptance_matrices", "alpha"]
@@ -248,6 +252,10 @@ def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omeg
     seps = tuple(sorted(set(float(d) for d in separations) | {0.0}, key=abs))
     m = _harmonic_range(harmonics)
     lo, hi, kind, tails = _initial_panels(cell.length, harmonics, omega0 / speed, seps, _cross_reach(cell, harmonics))
+    mirrored = omega0 == 0.0
+    if mirrored:  # the integrands at -g' are the conjugates of those of (-p, -m) at g' (separation_blocks)
+        half = ((kind == 0) & (lo >= 0.0)) | (kind == 1)
+        lo, hi, kind = lo[half], hi[half], kind[half]
     x, w = np.polynomial.legendre.leggauss(_GL_ORDER)
     width = 2 * len(m) - 1
     ncheck = width * len(seps)
@@ -267,7 +275,7 @@ def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omeg
     lo, hi, kind, converged = bisect_panels(integrate, lo, hi, kind, ncheck, cross, tol, max_depth, _FLOOR)
     g, wt = _map(lo, hi, kind, x, w, tails[kind][:, None])
     order = np.argsort(g.ravel())
-    return WavenumberRule(g.ravel()[order], wt.ravel()[order], len(lo), converged)
+    return WavenumberRule(g.ravel()[order], wt.ravel()[order], len(lo), converged, tuple(seps), mirrored=mirrored)
 
 
 def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: int, separations=(0.0,),
@@ -317,6 +325,8 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
         B = support[d] * (-1.0 / (2 * np.pi * Lc))
         B[idx, idx] += diag[d] / (2 * np.pi)
         B[harmonics, harmonics] = reg00[d]
+        if rule.mirrored:
+            B = B + B[::-1, ::-1].conj()
         blocks[d] = B
     return blocks, rule
 

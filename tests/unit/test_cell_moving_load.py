@@ -128,3 +128,14 @@ def test_equal_bays_give_the_single_bay_forces_and_growth(bays):
     grown_bay = loop.grow(params, bay, 30_000, 3, initial=r)
     grown_cell = loop.grow(params, cell, 30_000, 3, initial=np.tile(r, bays))
     np.testing.assert_allclose(grown_cell, np.tile(grown_bay, bays), rtol=0, atol=1e-8 * np.ptp(grown_bay))
+
+
+def test_the_half_line_rule_of_the_periodic_interaction_equals_the_whole_line(model):
+    """Omega0 = 0 integrates g' >= 0 and adds the conjugates of the mirrored entries; Omega0 = 1e-6 rad/s, a
+    whole-line rule, gives the same matrices (unequal cell, two separations, 40 m/s)."""
+    half, rule = cm.separation_blocks(model, UNEQUAL, 40.0, 15, (0.0, -1.37), 0.0, tol=1e-9)
+    whole, rule_whole = cm.separation_blocks(model, UNEQUAL, 40.0, 15, (0.0, -1.37), 1e-6, tol=1e-9)
+    assert rule.mirrored and not rule_whole.mirrored and rule.nodes.min() >= 0.0
+    scale = np.abs(whole[0.0]).max()
+    for d in (0.0, -1.37):
+        np.testing.assert_allclose(half[d], whole[d], rtol=0, atol=1e-8 * scale)
