@@ -52,18 +52,6 @@ NOISE_COLUMNS = {"band_combined_level": "Lcombined_", "band_effective_level": "L
 _AXES = ("x", "harmonic", "band")
 
 
-def _final(directory: Path):
-    """The last block of a case's results (an xarray Dataset, loaded), or None."""
-    import xarray as xr
-
-    path = Path(directory) / "results.nc"
-    if not path.is_file():
-        return None
-    with xr.open_dataset(path) as ds:
-        keep = [v for v in VARIABLES + ("band_limit",) if v in ds.variables]
-        return ds[keep].isel(block=-1).load()
-
-
 def _coordinate(values: Sequence[Any]) -> np.ndarray:
     """Key values as a netCDF coordinate: booleans, integers, reals or strings; anything else as JSON."""
     if all(isinstance(v, bool) for v in values):
@@ -116,8 +104,15 @@ def _max_exceedance(exceedance: np.ndarray, cm: np.ndarray) -> tuple[np.ndarray,
 def final_state(directory: Path):
     """The last block of a case's results (an xarray Dataset, loaded), or None without readable results: what
     :func:`combine` takes of a finished case (a report's ``final``)."""
+    import xarray as xr
+
+    path = Path(directory) / "results.nc"
+    if not path.is_file():
+        return None
     try:
-        return _final(directory)
+        with xr.open_dataset(path) as ds:
+            keep = [v for v in VARIABLES + ("band_limit",) if v in ds.variables]
+            return ds[keep].isel(block=-1).load()
     except (OSError, ValueError, KeyError):
         return None
 

@@ -175,6 +175,8 @@ def test_the_scatter_study_takes_a_scenarios_settings_with_a_run_table(tmp_path)
     small = {"numerics.grid_points": 64, "numerics.min_wavelength_m": 0.06}
     kwargs = dict(spacing=(0.0,), pads=(), seeds=(1,), bays=2, min_wavelength_m=0.06, passages=20_000, blocks=2)
     soft = load_parameters().replace(**small, **{"pad.stiffness_N_m": 7e7})
-    r = ss.compute(tmp_path / "soft", soft, {"pad.stiffness_N_m": 7e7, "run.passages": 5000.0}, **kwargs)
-    table1 = ss.compute(tmp_path / "t1", load_parameters().replace(**small), None, **kwargs)
+    ss.make(tmp_path / "made", soft, {"pad.stiffness_N_m": 7e7, "run.passages": 5000.0}, **kwargs)
+    assert (tmp_path / "made" / "sleeper_scatter_bands.csv").is_file()
+    r = ss.compute(tmp_path / "soft", soft, **kwargs)
+    table1 = ss.compute(tmp_path / "t1", load_parameters().replace(**small), **kwargs)
     assert r["reference"]["rms"] < 0.9 * table1["reference"]["rms"]

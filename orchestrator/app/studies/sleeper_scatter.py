@@ -63,13 +63,12 @@ def grow_on(params, cell, cache, bays: int = BAYS, passages: float = PASSAGES, b
     return loop.grow(params, WheelTrackInteraction(params, cell=cell, cache=cache), passages, blocks)
 
 
-def compute(out_dir: Path, params, settings: dict[str, Any] | None = None, spacing=SPACING_SCATTER,
+def compute(out_dir: Path, params, spacing=SPACING_SCATTER,
             pads=PAD_SCATTER, seeds=SEEDS, bays: int = BAYS, min_wavelength_m: float = MIN_WAVELENGTH_M,
             passages: float = PASSAGES, blocks: int = BLOCKS) -> dict[str, Any]:
     from railrough.components.operator_cache import OperatorCache
     from railrough.components.roughness import band_levels, rms
 
-    # ``params`` holds the scenario's physics already; its [run] settings are the study's own here.
     p = params.replace(**{"operation.speed_m_s": SPEED_M_S, "numerics.min_wavelength_m": min_wavelength_m,
                           "operation.wheel_offsets_m": [0.0]})
     cache = OperatorCache(Path(out_dir) / "sleeper_scatter_runs" / "operators")
@@ -107,7 +106,9 @@ def _at(cm: np.ndarray, values: np.ndarray, wanted: float) -> float:
 
 
 def make(out_dir: Path, params, settings: dict[str, Any] | None = None, **kwargs) -> list[Path]:
-    r = compute(out_dir, params, settings, **kwargs)
+    """The study's files (module notes).  ``params`` holds a scenario's physics; its ``settings`` (the [run]
+    table among them) are not used: the study sets its own runs."""
+    r = compute(out_dir, params, **kwargs)
     out = Path(out_dir)
     kinds = {"spacing": 0, "pad": 1}
     rows = [np.column_stack([np.full(v["cm"].size, kinds[k]), np.full(v["cm"].size, s), np.full(v["cm"].size, seed),
