@@ -97,10 +97,17 @@ class Cell:
         """``bays`` bays of mean length ``spacing`` [m] with a relative standard deviation ``spacing_sd``, and
         pad stiffness factors of mean 1 and relative standard deviation ``pad_sd`` (both normal, drawn from
         numpy's generator of ``seed``; the bays rescaled to the mean exactly, so the cell is ``bays`` times
-        ``spacing`` long; the factors clipped to their ranges)."""
+        ``spacing`` long; a draw beyond half or one and a half times the mean clipped there first, the pad
+        factors clipped to their range).
+
+        Raises
+        ------
+        CellError
+            If a bay falls outside :data:`BAY_RANGE_M` (a mean near the range's ends).
+        """
         rng = np.random.default_rng(seed)
-        lengths = spacing * (1.0 + spacing_sd * rng.standard_normal(bays))
-        lengths = np.clip(lengths * (bays * spacing / lengths.sum()), *BAY_RANGE_M)
+        lengths = spacing * np.clip(1.0 + spacing_sd * rng.standard_normal(bays), 0.5, 1.5)
+        lengths = lengths * (bays * spacing / lengths.sum())
         pads = np.clip(1.0 + pad_sd * rng.standard_normal(bays), *PAD_FACTOR_RANGE)
         return cls(tuple(lengths), tuple(pads))
 

@@ -128,7 +128,8 @@ class WheelTrackInteraction:
         Where to look up and keep the moving-load matrices (keyed by
         :func:`operator_key`); default: computed, not kept.
     cell : Cell, optional
-        The track repeats with this cell of several bays (:class:`~.cell.Cell`) instead of one bay: the
+        The track repeats with this cell of several bays (:class:`~.cell.Cell`; default the scenario's,
+        :meth:`~.parameters.Parameters.track_cell`, None for one bay) instead of one bay: the
         period ``L`` is the cell's length, the grid keeps the point spacing of
         ``numerics.grid_points`` per ``sleeper.spacing_m`` (``N = round(Lc / h)``), the harmonics are those
         down to ``numerics.min_wavelength_m`` over the cell, and the matrices come from
@@ -144,10 +145,11 @@ class WheelTrackInteraction:
                  harmonics: int | None = None, cache: OperatorStore | None = None, cell=None):
         self.params = params
         self.model = TrackModel.from_parameters(params)
-        self.cell = cell
+        self.cell = cell if cell is not None else params.track_cell()
         self.speed = float(speed if speed is not None else params.operation.speed_m_s)
         if not self.speed > 0:
             raise ValueError(f"speed = {self.speed!r}: must be > 0 m/s")
+        cell = self.cell
         if cell is None:
             self.L, self.N = self.model.spacing, params.numerics.grid_points
             default_harmonics = params.harmonics

@@ -359,8 +359,25 @@ PHYSICS: tuple[Declaration, ...] = (
           "tolerance unreached below) and no train wears rails there"),
     D("operation.wheel_offsets_m", "reals", [0.0], "m", "[0, 1000]",
       "offset of each wheel behind the first one along the train (first 0, increasing)", "paper Sec. 4.3", why='within a train of 1 km', label='wheel offsets'),
+    D("cell.bays", "integer", 1, "1", "[1, 200]",
+      "sleeper bays in one period of the track and of the roughness (1: the paper's single bay); structural in "
+      "the FMUs", RAILROUGH,
+      why="from the paper's single bay to 200 bays (120 m of Table 1's track); the cost of the moving loads grows "
+          "with about the fourth power of the bays (docs/track.md)", label="bays per cell"),
+    D("cell.spacing_sd", "real", 0.0, "1", "[0, 0.3]",
+      "relative standard deviation of the cell's bay lengths about sleeper.spacing_m (normal; the bays rescaled "
+      "so that their mean is sleeper.spacing_m exactly)", RAILROUGH,
+      why="from equal bays to 30 %, beyond any laid track (hand-laid: about 5 %); a larger scatter would draw bays "
+          "of negative length", label="sleeper spacing scatter"),
+    D("cell.pad_sd", "real", 0.0, "1", "[0, 0.5]",
+      "relative standard deviation of the pad stiffness of the cell's supports about pad.stiffness_N_m (normal)",
+      RAILROUGH, why="from equal pads to 50 %, worn and new pads side by side; a larger scatter would draw pads of "
+                     "negative stiffness", label="pad stiffness scatter"),
+    D("cell.seed", "integer", 0, "1", "[0, 2147483647]",
+      "seed of numpy's generator drawing the cell's bay lengths and pad factors", RAILROUGH,
+      why="any seed an FMI integer (32 bits, signed) holds", label="cell seed"),
     D("numerics.grid_points", "integer", 600, "1", "[16, 100000]",
-      "points N per sleeper bay (x = 0 above a sleeper); structural in the FMUs", NUMERICAL, why="from 16 points (7 harmonics) to 6 um spacing on Table 1's bay, far under any contact patch"),
+      "points N per sleeper bay (x = 0 above a sleeper; a cell of several bays has N per bay); structural in the FMUs", NUMERICAL, why="from 16 points (7 harmonics) to 6 um spacing on Table 1's bay, far under any contact patch"),
     D("numerics.min_wavelength_m", "real", 0.005, "m", "[0.0001, 2]",
       "shortest roughness and force wavelength kept in the wheel/track interaction (harmonics of L)", NUMERICAL, why='from 0.1 mm, under any contact patch, to the longest bay', label='shortest wavelength'),
     D("numerics.quadrature_tol", "real", 1.0e-7, "1", "[1e-13, 0.01]",

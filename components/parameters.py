@@ -114,7 +114,25 @@ def _cross_checks(doc: Mapping[str, Any]) -> list[str]:
         problems.append(
             f"rail.youngs_modulus_Pa / rail.shear_modulus_Pa give Poisson's ratio {nu_rail:.3f}, "
             "outside (0, 0.5); set contact.poisson_ratio explicitly")
-    return problems + offsets_problems(doc["operation"]["wheel_offsets_m"])
+    return problems + cell_problems(doc) + offsets_problems(doc["operation"]["wheel_offsets_m"])
+
+
+def cell_problems(doc: Mapping[str, Any]) -> list[str]:
+    """The rules of the ``[cell]`` settings beyond each value's range: a scatter needs several bays, and the
+    cell drawn must be one (each bay in :data:`~.cell.BAY_RANGE_M`)."""
+    c = doc["cell"]
+    if c["bays"] == 1:
+        return [f"cell.{k} = {c[k]!r}: a scatter needs a cell of several bays; set cell.bays (2 to 200)"
+                for k in ("spacing_sd", "pad_sd") if c[k] != 0.0]
+    from .cell import Cell, CellError  # numpy: only for a cell
+
+    try:
+        Cell.scattered(c["bays"], doc["sleeper"]["spacing_m"], c["spacing_sd"], c["pad_sd"], c["seed"])
+    except CellError as exc:
+        return [f"the cell drawn by cell.bays = {c['bays']!r}, cell.spacing_sd = {c['spacing_sd']!r}, "
+                f"cell.seed = {c['seed']!r} about sleeper.spacing_m = {doc['sleeper']['spacing_m']!r}: {p}"
+                for p in exc.problems]
+    return []
 
 
 def offsets_problems(offsets: list[float]) -> list[str]:
@@ -130,11 +148,13 @@ def offsets_problems(offsets: list[float]) -> list[str]:
     return problems
 
 
-def structure_problems(grid_points: Any = None, wheel_offsets: Any = None) -> list[str]:
-    """Problems of the structural settings of the FMUs (grid size, wheel offsets), by the table."""
+def structure_problems(grid_points: Any = None, wheel_offsets: Any = None, bays: Any = None) -> list[str]:
+    """Problems of the structural settings of the FMUs (grid size, wheel offsets, bays), by the table."""
     problems = []
     if grid_points is not None:
         problems += table.by_key("numerics.grid_points").check(grid_points)
+    if bays is not None:
+        problems += [p.replace("cell.bays", "--bays", 1) for p in table.by_key("cell.bays").check(bays)]
     if wheel_offsets is not None:
         found = table.by_key("operation.wheel_offsets_m").check(wheel_offsets)
         problems += found or offsets_problems(wheel_offsets)
@@ -150,6 +170,27 @@ class _ParametersBase:
     def harmonics(self) -> int:
         """Highest harmonic of the sleeper-passing frequency kept: floor(L / lambda_min)."""
         return int(math.floor(self.sleeper.spacing_m / self.numerics.min_wavelength_m + 1e-9))
+
+    def track_cell(self):
+        """The track's cell of ``cell.bays`` bays (:meth:`~.cell.Cell.scattered` of ``sleeper.spacing_m`` with
+        the ``[cell]`` scatter), or None for the paper's single bay."""
+        from .cell import Cell
+
+        c = self.cell
+        if c.bays == 1:
+            return None
+        return Cell.scattered(c.bays, self.sleeper.spacing_m, c.spacing_sd, c.pad_sd, c.seed)
+
+    @property
+    def period_m(self) -> float:
+        """The period of the track and of the roughness [m]: ``cell.bays`` times ``sleeper.spacing_m`` (a
+        scattered cell keeps its mean bay, :meth:`track_cell`)."""
+        return self.cell.bays * self.sleeper.spacing_m
+
+    @property
+    def period_points(self) -> int:
+        """Grid points over the period: ``numerics.grid_points`` per bay."""
+        return self.cell.bays * self.numerics.grid_points
 
     @property
     def poisson_ratio(self) -> float:

@@ -271,7 +271,8 @@ def _file_problems(physics: Mapping[str, Any], run: Mapping[str, Any], base_dir:
 
     checks = []
     if run["initial"]["kind"] == "csv":
-        points, spacing = physics["numerics"]["grid_points"], physics["sleeper"]["spacing_m"]
+        bays = physics["cell"]["bays"]  # the profile covers the period: a cell of several bays, or one
+        points, spacing = bays * physics["numerics"]["grid_points"], bays * physics["sleeper"]["spacing_m"]
         checks.append(("run.initial.file", lambda p: read_profile(p, points, spacing)))
     if run["traffic"]["timetable"]:
         wheels = len(physics["operation"]["wheel_offsets_m"])

@@ -207,8 +207,8 @@ SIGNALS: tuple[Signal, ...] = (
       kind="calculated"),
     S("wavenumber", "1/m", "harmonic", STORE, (), "wavenumber n / L of harmonic {n} (cycles per metre)",
       result="wavenumber", kind="calculated"),
-    S("sleeper.spacing_m", "m", "scalar", STORE, (), "the period L of the profile", result="period",
-      kind="parameter"),
+    S("period", "m", "scalar", STORE, (), "the period of the profile: the sleeper spacing L, or the length of a "
+      "cell of several bays (cell.bays)", result="period", kind="calculated"),
     S("loss_of_contact", "1", "scalar", TRACK, (), "a wheel loses contact somewhere in the block",
       result="loss_of_contact", kind="boolean"),
     S("wear_mean", "m", "scalar", CONTACT, (), "mean wear depth per passage"),

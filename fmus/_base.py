@@ -61,8 +61,10 @@ class RailroughSlave(Fmi2Slave):
     :meth:`advance` (the step).
     """
 
-    #: Grid points per sleeper bay (structural).
+    #: Grid points over the period (structural): ``numerics.grid_points`` per bay times :attr:`BAYS`.
     GRID_POINTS: int = 600
+    #: Sleeper bays in the period (structural): ``cell.bays``, 1 for the paper's single bay.
+    BAYS: int = 1
     #: Number of wheels (structural).
     WHEELS: int = 1
     #: The FMU (model) name in the signal table (:mod:`railrough.components.signal_table`).
@@ -189,15 +191,21 @@ class RailroughSlave(Fmi2Slave):
             raise ValueError("; ".join(problems))
 
     def check_structure(self) -> None:
-        """The grid size is structural: its parameter must keep the value the FMU was built for."""
-        problems = self._structure_problems("numerics.grid_points", self._params.get("numerics.grid_points"))
-        if problems:
-            raise ValueError(problems[0])
+        """The grid size and the bays are structural: their parameters must keep the values the FMU was
+        built for."""
+        for name in ("numerics.grid_points", "cell.bays"):
+            problems = self._structure_problems(name, self._params.get(name))
+            if problems:
+                raise ValueError(problems[0])
 
     def _structure_problems(self, name: str, value: Any) -> list[str]:
-        if name == "numerics.grid_points" and value is not None and value != self.GRID_POINTS:
-            return [f"parameter numerics.grid_points = {value!r}: this FMU was built for {self.GRID_POINTS} "
-                    "points (structural); rebuild it with --grid-points"]
+        per_bay = self.GRID_POINTS // self.BAYS
+        if name == "numerics.grid_points" and value is not None and value != per_bay:
+            return [f"parameter numerics.grid_points = {value!r}: this FMU was built for {per_bay} points per "
+                    "bay (structural); rebuild it with --grid-points"]
+        if name == "cell.bays" and value is not None and value != self.BAYS:
+            return [f"parameter cell.bays = {value!r}: this FMU was built for a period of {self.BAYS} bay(s) "
+                    "(structural); rebuild it with --bays"]
         return []
 
     def array(self, name: str, shape: tuple[int, ...], causality: str, unit: str,
@@ -507,6 +515,7 @@ class RailroughSlave(Fmi2Slave):
             "model": type(self).__name__,
             "grid_points": self.GRID_POINTS,
             "wheels": self.WHEELS,
+            "bays": self.BAYS,
             "parameters": dict(self._params),
             "inputs": {n: self._arrays[n].tolist() for n in self._input_arrays},
             "scalars": dict(self._scalars),
@@ -523,12 +532,12 @@ class RailroughSlave(Fmi2Slave):
         if not isinstance(state, dict) or state.get("format") != STATE_FORMAT:
             found = state.get("format") if isinstance(state, dict) else None
             raise ValueError(f"not a state of this FMU: format = {found!r}, expected {STATE_FORMAT!r}")
-        if (state["model"], state["grid_points"], state["wheels"]) != (
-                type(self).__name__, self.GRID_POINTS, self.WHEELS):
+        if (state["model"], state["grid_points"], state["wheels"], state.get("bays", 1)) != (
+                type(self).__name__, self.GRID_POINTS, self.WHEELS, self.BAYS):
             raise ValueError(
-                f"state of {state['model']} with {state['grid_points']} points and "
-                f"{state['wheels']} wheels cannot be restored into {type(self).__name__} "
-                f"with {self.GRID_POINTS} points and {self.WHEELS} wheels")
+                f"state of {state['model']} with {state['grid_points']} points over {state.get('bays', 1)} "
+                f"bay(s) and {state['wheels']} wheels cannot be restored into {type(self).__name__} "
+                f"with {self.GRID_POINTS} points over {self.BAYS} bay(s) and {self.WHEELS} wheels")
         for name, value in state["parameters"].items():
             if name not in self._params:
                 raise ValueError(f"unknown parameter {name} in the state")

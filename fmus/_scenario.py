@@ -38,7 +38,8 @@ class ScenarioSlave(RailroughSlave):
         """
         doc = default_document()
         doc["operation"]["wheel_offsets_m"] = [float(v) for v in self.WHEEL_OFFSETS]
-        doc["numerics"]["grid_points"] = n = int(self.GRID_POINTS)
+        doc["numerics"]["grid_points"] = n = int(self.GRID_POINTS) // int(self.BAYS)
+        doc["cell"]["bays"] = int(self.BAYS)
         spacing = doc["sleeper"]["spacing_m"]
         doc["numerics"]["min_wavelength_m"] = max(doc["numerics"]["min_wavelength_m"], spacing / ((n - 1) // 2))
         return doc

@@ -58,9 +58,10 @@ MODEL_OPTIONS = {"canGetAndSetFMUstate": True, "canSerializeFMUstate": True, "ne
 
 def build_fmus(out: str | Path, grid_points: int | None = None, wheels: int | None = None,
                wheel_offsets: Sequence[float] | None = None,
-               names: Iterable[str] | None = None) -> list[Path]:
-    """Build the FMUs into ``out/<Name>.fmu`` and return their paths."""
-    structure = registry.structure_defaults(grid_points, wheels, wheel_offsets)
+               names: Iterable[str] | None = None, bays: int | None = None) -> list[Path]:
+    """Build the FMUs into ``out/<Name>.fmu`` and return their paths (``grid_points`` per bay, ``bays`` in
+    the period)."""
+    structure = registry.structure_defaults(grid_points, wheels, wheel_offsets, bays)
     attrs = registry.class_attributes(structure)
     folder = native.platform_folder()
     out = Path(out)
@@ -116,14 +117,15 @@ def build_key(structure: dict) -> dict:
 
 
 def cached_fmus(grid_points: int | None = None, wheels: int | None = None,
-                wheel_offsets: Sequence[float] | None = None, cache: str | Path | None = None) -> Path:
+                wheel_offsets: Sequence[float] | None = None, cache: str | Path | None = None,
+                bays: int | None = None) -> Path:
     """The folder of the four FMUs of a structure, built once per build (:func:`build_key`) and reused.
 
     The FMUs are built into a temporary folder of the cache and renamed into
     place, so that a build stopped half-way or two builds at once leave a
     complete folder or none.
     """
-    structure = registry.structure_defaults(grid_points, wheels, wheel_offsets)
+    structure = registry.structure_defaults(grid_points, wheels, wheel_offsets, bays)
     key = build_key(structure)
     text = json.dumps(key, sort_keys=True)
     folder = cache_root(cache) / "fmus" / hashlib.sha256(text.encode()).hexdigest()[:16]
@@ -135,7 +137,7 @@ def cached_fmus(grid_points: int | None = None, wheels: int | None = None,
     folder.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
     try:
-        build_fmus(tmp, structure["grid_points"], wheel_offsets=structure["wheel_offsets"])
+        build_fmus(tmp, structure["grid_points"], wheel_offsets=structure["wheel_offsets"], bays=structure["bays"])
         (tmp / "built.json").write_text(text)
         if complete():
             return folder  # another build completed it meanwhile: keep that one
@@ -253,7 +255,8 @@ def complete_model_description(root: ET.Element, units: dict[str, str], build: d
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m railrough.fmus.build --out DIR [--grid-points N] [--wheels W] [--wheel-offsets a,b,..]``."""
+    """``python -m railrough.fmus.build --out DIR [--grid-points N] [--wheels W] [--wheel-offsets a,b,..]
+    [--bays B]``."""
     import argparse
 
     p = argparse.ArgumentParser(prog="python -m railrough.fmus.build", description="Build the railrough FMUs.")
@@ -261,11 +264,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--grid-points", type=int)
     p.add_argument("--wheels", type=int)
     p.add_argument("--wheel-offsets", help="comma-separated offsets in m, first 0")
+    p.add_argument("--bays", type=int, help="sleeper bays in the period (cell.bays; grid points are per bay)")
     p.add_argument("--only", action="append", help="build only this FMU (repeatable)")
     args = p.parse_args(argv)
     offsets = [float(v) for v in args.wheel_offsets.split(",")] if args.wheel_offsets else None
     try:
-        paths = build_fmus(args.out, args.grid_points, args.wheels, offsets, args.only)
+        paths = build_fmus(args.out, args.grid_points, args.wheels, offsets, args.only, args.bays)
     except (ValueError, KeyError, native.BuildError) as exc:
         print(f"build-fmus: {exc}")
         return 1

@@ -20,7 +20,7 @@ __all__ = ["build_annotation", "structure_of", "old_build_problem"]
 
 #: The structure keys of a build annotation -> the keyword of :func:`.registry.slave_class`.
 _STRUCTURE = {"GRID_POINTS": "grid_points", "WHEELS": "wheels", "WHEEL_OFFSETS": "wheel_offsets",
-              "BAND_FIRST": "band_first", "BAND_LAST": "band_last"}
+              "BAYS": "bays", "BAND_FIRST": "band_first", "BAND_LAST": "band_last"}
 
 
 def build_annotation(root: ET.Element) -> dict[str, Any] | None:
@@ -38,7 +38,10 @@ def build_annotation(root: ET.Element) -> dict[str, Any] | None:
 def structure_of(build: dict[str, Any]) -> dict[str, Any]:
     """The slave class's structure recorded in a build annotation (only what it records)."""
     built = build.get("structure", {})
-    return {key: built[name] for name, key in _STRUCTURE.items() if built.get(name) is not None}
+    out = {key: built[name] for name, key in _STRUCTURE.items() if built.get(name) is not None}
+    if "grid_points" in out:  # GRID_POINTS covers the period, grid_points is per bay
+        out["grid_points"] = int(out["grid_points"]) // int(out.get("bays", 1))
+    return out
 
 
 #: The first release whose FMUs run on railrough's own binary and carry their code.

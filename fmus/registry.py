@@ -27,8 +27,9 @@ CLASS87_OFFSETS_M = (0.0, 3.3, 10.0, 13.3)
 
 
 def structure_defaults(grid_points: int | None = None, wheels: int | None = None,
-                       wheel_offsets: Sequence[float] | None = None) -> dict:
-    """Complete structural settings from the defaults of the parameter set."""
+                       wheel_offsets: Sequence[float] | None = None, bays: int | None = None) -> dict:
+    """Complete structural settings from the defaults of the parameter set: ``grid_points`` per bay,
+    the wheel offsets, the ``bays`` of the period (``cell.bays``), and the bands of the period's grid."""
     from ..components import roughness as rg
     from ..components.parameters import default_document
 
@@ -47,15 +48,18 @@ def structure_defaults(grid_points: int | None = None, wheels: int | None = None
             raise ValueError(f"--wheels {w}: give the offsets with --wheel-offsets")
     if wheels is not None and int(wheels) != len(offsets):
         raise ValueError(f"--wheels {wheels} but {len(offsets)} wheel offsets")
-    length = float(doc["sleeper"]["spacing_m"])
-    jb = rg.band_of_harmonics([1, n // 2], length)
-    return {"grid_points": n, "wheels": len(offsets), "wheel_offsets": offsets,
+    nb = int(bays or doc["cell"]["bays"])
+    length = nb * float(doc["sleeper"]["spacing_m"])
+    jb = rg.band_of_harmonics([1, nb * n // 2], length)
+    return {"grid_points": n, "wheels": len(offsets), "wheel_offsets": offsets, "bays": nb,
             "band_first": int(jb[0]), "band_last": int(jb[1])}
 
 
 def class_attributes(structure: dict) -> dict:
+    bays = int(structure.get("bays", 1))
     return {
-        "GRID_POINTS": int(structure["grid_points"]),
+        "GRID_POINTS": int(structure["grid_points"]) * bays,
+        "BAYS": bays,
         "WHEELS": int(structure["wheels"]),
         "WHEEL_OFFSETS": tuple(float(v) for v in structure["wheel_offsets"]),
         "BAND_FIRST": int(structure["band_first"]),
@@ -67,7 +71,9 @@ def module_name(name: str, structure: dict) -> str:
     """Unique script module name of an FMU (all pythonfmu FMUs share one interpreter)."""
     offsets = ",".join(repr(float(v)) for v in structure["wheel_offsets"])
     digest = hashlib.sha1(offsets.encode()).hexdigest()[:8]
-    return f"railrough_fmu_{name.lower()}_n{structure['grid_points']}_w{structure['wheels']}_{digest}"
+    bays = int(structure.get("bays", 1))
+    cell = f"_b{bays}" if bays != 1 else ""
+    return f"railrough_fmu_{name.lower()}_n{structure['grid_points']}{cell}_w{structure['wheels']}_{digest}"
 
 
 def slave_class(name: str, **structure):
@@ -77,7 +83,7 @@ def slave_class(name: str, **structure):
     mod, cls = FMU_NAMES[name]
     base = getattr(importlib.import_module(mod, __package__), cls)
     full = structure_defaults(structure.get("grid_points"), structure.get("wheels"),
-                              structure.get("wheel_offsets"))
+                              structure.get("wheel_offsets"), structure.get("bays"))
     for key in ("band_first", "band_last"):
         if key in structure:
             full[key] = structure[key]

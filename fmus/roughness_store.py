@@ -33,9 +33,9 @@ class RoughnessStore(RailroughSlave):
     BAND_LAST: int = 27
 
     def define(self) -> None:
-        n = self.GRID_POINTS
         self.declared_parameter("sleeper.spacing_m")
-        self.declared_parameter("numerics.grid_points", int(n))
+        self.declared_parameter("numerics.grid_points", self.GRID_POINTS // self.BAYS)
+        self.declared_parameter("cell.bays", self.BAYS)
         for key in ("kind", "file", "seed", "level_offset_dB"):
             self.declared_parameter(f"run.initial.{key}")
         self.bands = np.arange(self.BAND_FIRST, self.BAND_LAST + 1)
@@ -62,7 +62,7 @@ class RoughnessStore(RailroughSlave):
         p = self._params
         self.check_structure()
         self.check_declared()
-        length = p["sleeper.spacing_m"]
+        length = self.BAYS * p["sleeper.spacing_m"]  # the period: one bay, or a cell of several
         profile = rg.initial_roughness(
             p["initial.kind"], self.GRID_POINTS, length, file=p["initial.file"] or None,
             seed=p["initial.seed"], level_offset_dB=p["initial.level_offset_dB"])
@@ -74,6 +74,7 @@ class RoughnessStore(RailroughSlave):
         self.band_wavelength[:] = rg.nominal_wavelength_cm(self.bands) / 100.0
         self.band_limit[:] = rg.iso3095_limit_for_bands(self.bands)
         self.wavenumber[:] = np.arange(1, self.GRID_POINTS // 2 + 1) / self.state.length_m
+        self._scalars["period"] = self.state.length_m
 
     def compute(self) -> None:
         s = self.state

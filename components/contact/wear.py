@@ -327,7 +327,8 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
     period_m : float, optional
         The period of the grid [m] when it is not one sleeper bay (a cell of several bays,
         :class:`~railrough.components.cell.Cell`): the grid is then the ``N`` points of ``roughness``
-        over it; default ``params.sleeper.spacing_m`` and ``params.numerics.grid_points``.
+        over it; default the scenario's period, ``params.period_m`` over ``params.period_points`` (one bay,
+        or its ``[cell]``).
 
     Returns
     -------
@@ -349,11 +350,11 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
     transient2d) use the longitudinal creepage only; the patch has the
     constant width ``params.contact.width_m``.
     """
-    points = None if period_m is None else np.size(roughness)
+    points = params.period_points if period_m is None else np.size(roughness)
     model, F, r, xi, eta, phi = _check_inputs(params, force, roughness, creepage_long,
                                               creepage_lat, spin, model, points)
     N = r.size
-    period = params.sleeper.spacing_m if period_m is None else float(period_m)
+    period = params.period_m if period_m is None else float(period_m)
     h = period / N
     V = _checked_positive("speed", params.operation.speed_m_s if speed is None else speed, "m/s")
     loads = np.broadcast_to(np.asarray(params.wheel.static_load_N if static_load is None else static_load,
@@ -497,7 +498,7 @@ def steady_contact(params, normal_force, creepage_long=None, creepage_lat=None, 
     if problems:
         raise ValueError("; ".join(problems))
     el = elastic_from_params(params)
-    N = params.numerics.grid_points
+    N = params.period_points
     force = np.full((1, N), float(normal_force))
     flat = np.zeros(N)
     wear = passage_wear(params, force, flat, [xi], [eta], [phi], model=model)

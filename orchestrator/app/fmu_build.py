@@ -13,11 +13,12 @@ __all__ = ["build_command", "build_fmus", "fmus_for"]
 
 
 def build_command(out: str | Path, grid_points: int | None = None, wheels: int | None = None,
-                  wheel_offsets: Sequence[float] | None = None) -> list[str]:
+                  wheel_offsets: Sequence[float] | None = None, bays: int | None = None) -> list[str]:
     """The command that builds the four FMUs into ``out`` for the structure given (defaults otherwise)."""
     cmd = [sys.executable, "-m", "railrough.fmus.build", "--out", str(out)]
     for flag, value in (("--grid-points", grid_points), ("--wheels", wheels),
-                        ("--wheel-offsets", ",".join(repr(float(v)) for v in wheel_offsets) if wheel_offsets else None)):
+                        ("--wheel-offsets", ",".join(repr(float(v)) for v in wheel_offsets) if wheel_offsets else None),
+                        ("--bays", bays if bays and bays != 1 else None)):
         if value is not None:
             cmd += [flag, str(value)]
     return cmd
@@ -27,7 +28,7 @@ def build_fmus(out: Path, structure: dict[str, Any], quiet: bool = True) -> Path
     """Build the FMUs for ``structure`` (grid points, and wheel offsets or a number of wheels) into ``out``."""
     offsets = structure.get("wheel_offsets") or None
     cmd = build_command(out, structure.get("grid_points") or None,
-                        None if offsets else structure.get("wheels") or None, offsets)
+                        None if offsets else structure.get("wheels") or None, offsets, structure.get("bays"))
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         raise RuntimeError(f"building the FMUs failed:\n{proc.stdout}{proc.stderr}")
@@ -41,4 +42,4 @@ def fmus_for(structure: dict[str, Any], cache: str | Path | None = None) -> Path
 
     offsets = structure.get("wheel_offsets") or None
     return cached_fmus(structure.get("grid_points") or None, None if offsets else structure.get("wheels") or None,
-                       offsets, cache)
+                       offsets, cache, structure.get("bays"))

@@ -88,10 +88,11 @@ def attach_fmus(system: RailroughSystem, backend: str, fmu_dir: str | Path | Non
             comp.fmu = str(directory / f"{comp.model}.fmu")
 
 
-def _structure_text(grid_points: Any, offsets: Any) -> str:
+def _structure_text(grid_points: Any, offsets: Any, bays: int = 1) -> str:
     offsets = [float(v) for v in offsets or [0.0]]
     wheels = f"{len(offsets)} wheel{'s' if len(offsets) > 1 else ''}"
-    return f"{grid_points} grid points and {wheels}" + (
+    cell = f" per bay over {bays} bays" if bays != 1 else ""
+    return f"{grid_points} grid points{cell} and {wheels}" + (
         f" (offsets {', '.join(f'{v:g}' for v in offsets)} m)" if len(offsets) > 1 else "")
 
 
@@ -110,14 +111,17 @@ def _check_built_for(directory: Path, models: list[str], structure: dict[str, An
         built = structure_of(build) if build else {}
         if not built:
             continue
-        wanted = (int(structure["grid_points"]), [float(v) for v in structure["wheel_offsets"]])
-        have = (int(built.get("grid_points", 0)), [float(v) for v in built.get("wheel_offsets", [0.0])])
+        wanted = (int(structure["grid_points"]), [float(v) for v in structure["wheel_offsets"]],
+                  int(structure.get("bays", 1)))
+        have = (int(built.get("grid_points", 0)), [float(v) for v in built.get("wheel_offsets", [0.0])],
+                int(built.get("bays", 1)))
         if have != wanted:
             offsets = ",".join(f"{v:g}" for v in wanted[1])
+            bays = f" --bays {wanted[2]}" if wanted[2] != 1 else ""
             raise RunError(f"--fmus {shown(str(given))}: {model}.fmu was built for {_structure_text(*have)}, the "
                            f"scenario has {_structure_text(*wanted)}; rebuild them with: railrough build-fmus --out "
-                           f"{shown(str(given))} --grid-points {wanted[0]} --wheel-offsets {offsets} (or leave out "
-                           "--fmus: the FMUs of each structure are built once into the cache)")
+                           f"{shown(str(given))} --grid-points {wanted[0]} --wheel-offsets {offsets}{bays} (or leave "
+                           "out --fmus: the FMUs of each structure are built once into the cache)")
 
 
 def _variables(slaves: dict[str, Any]) -> dict[str, dict[str, tuple[str, str]]]:

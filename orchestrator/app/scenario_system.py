@@ -73,8 +73,8 @@ def system_from_scenario(scenario: dict[str, Any] | str | Path | None = None,
     sc = load_scenario(scenario, {f"run.{k}": v for k, v in (overrides or {}).items()})
     flat = sc.flat_physics()
     offsets = [float(v) for v in sc.physics["operation"]["wheel_offsets_m"]]
-    n, w = sc.physics["numerics"]["grid_points"], len(offsets)
-    store = {k: flat[k] for k in ("sleeper.spacing_m", "numerics.grid_points")}
+    n, w, bays = sc.physics["numerics"]["grid_points"], len(offsets), sc.physics["cell"]["bays"]
+    store = {k: flat[k] for k in ("sleeper.spacing_m", "numerics.grid_points", "cell.bays")}
     store.update(_run_values(sc, "run.initial"))
     vehicle = _run_values(sc, "run.traffic")
     for name, value in sc.vehicle().items():
@@ -90,8 +90,9 @@ def system_from_scenario(scenario: dict[str, Any] | str | Path | None = None,
     comps = [Component(name, model, str(fmu_dir / f"{model}.fmu") if fmu_dir else None, params[name])
              for name, model in COMPONENTS.items()]
     files = [f"store.{table.by_key('run.initial.file').fmi}", f"vehicle.{table.by_key('run.traffic.timetable').fmi}"]
-    system = RailroughSystem(comps, connections(n, w), files, run=sc.run,
-                             structure={"grid_points": n, "wheels": w, "wheel_offsets": offsets}, scenario=sc.given,
+    system = RailroughSystem(comps, connections(n * bays, w), files, run=sc.run,
+                             structure={"grid_points": n, "wheels": w, "wheel_offsets": offsets, "bays": bays},
+                             scenario=sc.given,
                              warnings=list(sc.warnings))
     replace(system, sc.settings.components)
     return system

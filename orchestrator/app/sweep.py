@@ -510,7 +510,8 @@ def plan(sweep: Sweep, out: str | Path) -> list[CasePlan]:
             raise ScenarioError([f"{case.name}: its scenario cannot be written as TOML"], sweep.source)
         coords = {k: _coordinate(sc, k, case.values) for k in sweep.keys}
         structure = {"grid_points": sc.physics["numerics"]["grid_points"],
-                     "wheel_offsets": [float(v) for v in sc.physics["operation"]["wheel_offsets_m"]]}
+                     "wheel_offsets": [float(v) for v in sc.physics["operation"]["wheel_offsets_m"]],
+                     "bays": sc.physics["cell"]["bays"]}
         plans.append(CasePlan(case.name, out / case.name, dict(case.values), coords, text,
                               hashlib.sha256(text.encode()).hexdigest(), structure))
     if found:

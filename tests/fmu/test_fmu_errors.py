@@ -10,8 +10,11 @@ PROBES = [
     ("TrackDynamics", {"pad.stiffness_N_m": 1e3}, "fmi2SetReal",
      "TrackDynamics: ValueError: parameter pad.stiffness_N_m = 1000.0: outside the allowed range [1e6, 1e11]"),
     ("RoughnessStore", {"numerics.grid_points": 65}, "fmi2SetInteger",
-     "RoughnessStore: ValueError: parameter numerics.grid_points = 65: this FMU was built for 64 points "
+     "RoughnessStore: ValueError: parameter numerics.grid_points = 65: this FMU was built for 64 points per bay "
      "(structural); rebuild it with --grid-points"),
+    ("TrackDynamics", {"cell.bays": 3}, "fmi2SetInteger",
+     "TrackDynamics: ValueError: parameter cell.bays = 3: this FMU was built for a period of 1 bay(s) "
+     "(structural); rebuild it with --bays"),
     ("TrackDynamics", {"speed_m_s": -5.0}, "fmi2ExitInitializationMode",
      "TrackDynamics: initialisation failed: InputError: input speed_m_s = -5.0 m/s: outside the allowed range "
      "[1, 150]"),

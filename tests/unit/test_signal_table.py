@@ -81,7 +81,7 @@ def test_the_observed_roles_are_declared_from_the_table():
     roles = {d.key.removeprefix("run.observe."): d.default for d in table.RUN if d.key.startswith("run.observe.")}
     assert roles == {s.result: s.observed_as for s in signals.observed()}
     assert roles["roughness"] == "store.roughness" and roles["wear"] == "store.wear"
-    assert roles["speed_m_s"] == "track.speed_m_s" and roles["period"] == "store.sleeper.spacing_m"
+    assert roles["speed_m_s"] == "track.speed_m_s" and roles["period"] == "store.period"
 
 
 @pytest.mark.parametrize("name, inside, outside", [

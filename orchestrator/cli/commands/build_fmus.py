@@ -10,8 +10,9 @@ EPILOG = """examples:
   railrough build-fmus --out fmus4/ --wheels 4     Class 87 offsets 0, 3.3, 10, 13.3 m
   railrough build-fmus --out f/ --grid-points 300 --wheel-offsets 0,2.5
   railrough build-fmus examples/class87_four_wheels.toml --out f87/    the structure of a scenario
+  railrough build-fmus --out f10/ --bays 10        a period of 10 sleeper bays (cell.bays)
 
-The grid size and the wheels are structural: the FMUs' variables depend on them.
+The grid size, the bays of the period and the wheels are structural: the FMUs' variables depend on them.
 """
 
 
@@ -27,6 +28,7 @@ def register(sub) -> None:
     p.add_argument("--grid-points", type=int, help="points per sleeper bay (default: the parameter set's)")
     p.add_argument("--wheels", type=int, help="number of wheels (default 1; 4: the Class 87 offsets)")
     p.add_argument("--wheel-offsets", help="comma-separated wheel offsets in m, first 0")
+    p.add_argument("--bays", type=int, help="sleeper bays in the period (cell.bays; default 1)")
     p.set_defaults(func=run)
 
 
@@ -44,12 +46,13 @@ def run(args) -> int:
     from ..main import say
 
     offsets, problems = _offsets(args.wheel_offsets)
-    grid, wheels = args.grid_points, args.wheels
+    grid, wheels, bays = args.grid_points, args.wheels, args.bays
     if args.scenario is not None:
-        overrides = {"numerics.grid_points": grid, "operation.wheel_offsets_m": offsets}
+        overrides = {"numerics.grid_points": grid, "operation.wheel_offsets_m": offsets, "cell.bays": bays}
         sc = load_scenario(args.scenario, {k: v for k, v in overrides.items() if v is not None})  # said by cli.main
         grid, offsets = sc.physics["numerics"]["grid_points"], sc.physics["operation"]["wheel_offsets_m"]
-    problems += structure_problems(grid, offsets)
+        bays = sc.physics["cell"]["bays"]
+    problems += structure_problems(grid, offsets, bays)
     if wheels is not None and not 1 <= wheels <= MAX_WHEELS:
         problems.append(f"--wheels = {wheels}: outside the allowed range [1, {MAX_WHEELS}]")
     from ...app.fmu_build import build_command
@@ -63,4 +66,4 @@ def run(args) -> int:
         for problem in problems:
             say(problem)
         return 1
-    return subprocess.run(build_command(args.out, grid, wheels, offsets)).returncode
+    return subprocess.run(build_command(args.out, grid, wheels, offsets, bays)).returncode

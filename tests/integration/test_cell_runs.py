@@ -1,0 +1,152 @@
+"""Runs on a track whose period is a cell of several bays ([cell]): the whole system, its FMUs and the SSP.
+
+A cell of equal bays is the single bay repeated, so its run must give the single bay's profile twice (the
+cell's moving loads come from another quadrature, :mod:`railrough.components.cell_moving_load`); a cell of
+unequal bays and pads runs through the FMUs as the in-process growth loop of the studies does through the
+components (:func:`railrough.orchestrator.app.studies._loop.grow`), and libcosim runs its exported SSP.
+"""
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from railrough.components.interaction import WheelTrackInteraction
+from railrough.components.parameters import load_parameters
+from railrough.components.scenario import load_scenario
+from railrough.orchestrator.app.runner import export_ssp, run
+from railrough.orchestrator.app.scenarios import ScenarioError
+from railrough.orchestrator.app.studies._loop import grow
+
+SMALL = 64  # points per bay (tests/conftest.py SMALL_GRID)
+#: Three unequal bays and pads, two wheels 1.37 m apart (not a multiple of a bay, nor of half of one).
+UNEQUAL = {"bays": 3, "spacing_sd": 0.08, "pad_sd": 0.15, "seed": 3}
+OFFSETS = [0.0, 1.37]
+
+
+def _scenario(path, profile, cell=None, tol=1e-7, offsets=(0.0,), passages=20000, **run_keys):
+    """A fast growth scenario on the small grid from the profile ``profile`` (one column of heights; None: a
+    random profile 30 dB under the ISO 3095 limit, no file)."""
+    if profile is None:
+        initial = 'kind = "random"\nseed = 5\nlevel_offset_dB = -30.0'
+    else:
+        np.savetxt(path.with_suffix(".csv"), profile)
+        name = path.with_suffix(".csv").name
+        initial = f'kind = "csv"\nfile = "{name}"'
+    cell_table = "[cell]\n" + "".join(f"{k} = {v!r}\n" for k, v in (cell or {}).items()) if cell else ""
+    extra = "".join(f"{k} = {v!r}\n" for k, v in run_keys.items())
+    path.write_text(f"""
+[numerics]
+grid_points = {SMALL}
+min_wavelength_m = {0.6 / 31!r}
+quadrature_tol = {tol!r}
+
+[operation]
+wheel_offsets_m = {list(offsets)!r}
+
+{cell_table}
+[run]
+passages = {passages!r}
+block = 10000.0
+{extra}
+[run.initial]
+{initial}
+""")
+    return path
+
+
+def _profile(points, seed=11):
+    """A random profile of about 1 um with its mean removed."""
+    r = 1e-6 * np.random.default_rng(seed).standard_normal(points)
+    return r - r.mean()
+
+
+def _roughness(out):
+    with xr.open_dataset(out / "results.nc") as ds:
+        return ds["roughness"].values.copy(), ds["x"].values.copy()
+
+
+def test_a_cell_of_equal_bays_runs_the_single_bay_twice(tmp_path):
+    one = _profile(SMALL)
+    differences = {}
+    for tol in (1e-7, 1e-9):
+        single = _scenario(tmp_path / f"one{tol:g}.toml", one, tol=tol)
+        cell = _scenario(tmp_path / f"two{tol:g}.toml", np.tile(one, 2), {"bays": 2}, tol=tol)
+        assert run(single, tmp_path / f"o1_{tol:g}", backend="local", quiet=True, plots=False)["finished"]
+        assert run(cell, tmp_path / f"o2_{tol:g}", backend="local", quiet=True, plots=False)["finished"]
+        r1, x1 = _roughness(tmp_path / f"o1_{tol:g}")
+        r2, x2 = _roughness(tmp_path / f"o2_{tol:g}")
+        assert r2.shape == (3, 2 * SMALL) and x2[-1] == pytest.approx(1.2 * (1 - 1 / (2 * SMALL)))
+        grown = r1[-1] - r1[0]
+        assert np.ptp(grown) > 1e-3 * np.ptp(r1[0])  # the blocks changed the profile
+        differences[tol] = np.max(np.abs(np.tile(r1[-1], 2) - r2[-1])) / np.ptp(grown)
+    # The two quadratures part at their tolerance, and converge together as it tightens.
+    assert differences[1e-9] < 1e-6
+    assert differences[1e-9] < 0.2 * differences[1e-7]
+
+
+@pytest.mark.slow
+def test_an_unequal_cell_runs_as_the_in_process_growth_loop(tmp_path):
+    start = _profile(3 * SMALL, seed=5)
+    scenario = _scenario(tmp_path / "s.toml", start, UNEQUAL, offsets=OFFSETS)
+    assert run(scenario, tmp_path / "o", backend="local", quiet=True, plots=False)["finished"]
+    mine, x = _roughness(tmp_path / "o")
+    params = load_parameters(scenario)
+    cell = params.track_cell()
+    assert cell.bays == 3 and len(set(np.round(cell.bays_m, 9))) == 3 and len(set(cell.pad_factors)) == 3
+    assert x[1] == pytest.approx(cell.length / (3 * SMALL))
+    theirs = grow(params, WheelTrackInteraction(params), 20000, 2, initial=start)
+    change = mine[-1] - start
+    assert np.ptp(change) > 1e-3 * np.ptp(start)
+    assert np.max(np.abs(mine[-1] - theirs)) <= 1e-9 * np.ptp(change)
+
+
+def test_the_scenario_draws_its_cell_from_its_seed_about_the_sleeper_spacing():
+    def cell(**keys):
+        overrides = {f"cell.{k}": v for k, v in {**UNEQUAL, **keys}.items()}
+        return load_parameters(overrides={"sleeper.spacing_m": 0.65, **overrides}).track_cell()
+
+    a, b = cell(), cell(seed=4)
+    assert a == cell() and a != b and set(a.bays_m) != set(b.bays_m) and set(a.pad_factors) != set(b.pad_factors)
+    assert sum(a.bays_m) == pytest.approx(3 * 0.65, rel=1e-12) and a.length == pytest.approx(
+        load_parameters(overrides={"sleeper.spacing_m": 0.65, "cell.bays": 3}).period_m, rel=1e-12)
+    spread = np.std(np.asarray(cell(bays=200).bays_m) / 0.65 - 1)
+    assert 0.06 < spread < 0.10  # cell.spacing_sd = 0.08
+    assert load_parameters().track_cell() is None
+
+
+def test_a_cell_scenario_is_checked_before_any_work(tmp_path):
+    start = _profile(SMALL)
+    cases = [
+        ({"spacing_sd": 0.05}, "cell.spacing_sd = 0.05: a scatter needs a cell of several bays"),
+        ({"bays": 0}, "cell.bays = 0: outside the allowed range [1, 200]"),
+        ({"bays": 2, "pad_sd": 0.7}, "cell.pad_sd = 0.7: outside the allowed range [0, 0.5]"),
+    ]
+    for cell, message in cases:
+        with pytest.raises(ScenarioError) as err:
+            load_scenario(_scenario(tmp_path / "bad.toml", start, cell))
+        assert any(message in p for p in err.value.problems), err.value.problems
+    # a cell drawn beyond the bays' range: a mean bay of 0.2 m with a 30 % scatter
+    doc = {"sleeper": {"spacing_m": 0.2}, "numerics": {"min_wavelength_m": 0.02},
+           "cell": {"bays": 10, "spacing_sd": 0.3, "seed": 1}}
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(doc)
+    assert any("the cell drawn by cell.bays = 10" in p and "outside the allowed range [0.2, 2]" in p
+               for p in err.value.problems), err.value.problems
+    # the profile must cover the cell: 64 heights for two bays of 64 points
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(_scenario(tmp_path / "short.toml", start, {"bays": 2}))
+    assert any("run.initial.file" in p and "128" in p for p in err.value.problems), err.value.problems
+
+
+@pytest.mark.slow
+def test_libcosim_runs_the_ssp_of_a_cell_like_the_fmu_backend(tmp_path, libcosim_roughness):
+    # a random initial profile: libcosim does not resolve a file parameter relative to the archive
+    scenario = _scenario(tmp_path / "s.toml", None, UNEQUAL, offsets=OFFSETS, passages=30000, algorithm="jacobi")
+    ssp = export_ssp(scenario, tmp_path / "system.ssp")
+    assert run(ssp, tmp_path / "o", backend="fmu", quiet=True, plots=False)["finished"]
+    mine, _ = _roughness(tmp_path / "o")
+    theirs = libcosim_roughness(ssp, 10_000, 3, grid_points=3 * SMALL)
+    for k in range(1, 4):
+        scale = np.ptp(mine[k] - mine[0])
+        assert scale > 0
+        assert np.max(np.abs(theirs[k - 1] - mine[k])) <= 1e-9 * np.max(np.abs(mine[k])), k
