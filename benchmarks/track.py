@@ -25,9 +25,10 @@ With ``--cells``, the moving-load matrices of one wheel on cells of n bays
 scatter, seed 1; --cell-wheels 4: the four wheels of a Class 87) with
 --cell-harmonics harmonics per bay (n times as many per cell), for each n
 given, against the single bay's fast and first methods measured in the same
-run:
+run, the nodes of the rule, the peak memory of the matrices and the factorised operator, and the time of
+one growth block (forces and wear) against one bay's:
 
-    python benchmarks/track.py --cells 1 2 5 10 --cell-harmonics 20
+    python benchmarks/track.py --cells 1 2 5 10 20 --cell-harmonics 20
     python benchmarks/track.py --cells 2 5 --cell-harmonics 20 --cell-wheels 4
 """
 
@@ -117,27 +118,56 @@ def case(wheels: int, harmonics: int, speed: float, repeat: int, updates: int) -
           f"{t_dense * 1e3:8.3f} ms   speed-up x{t_dense / t_lu:6.1f}   (system size {fast.matrix.shape[0]})")
 
 
+def _block(params, interaction) -> float:
+    """Seconds of one growth block on ``interaction`` from a random 1 um profile: the forces (two triangular
+    solves) and every wheel's wear (:func:`passage_wear`), best of 3."""
+    from railrough.components.contact.wear import passage_wear
+
+    r = 1e-6 * np.random.default_rng(0).standard_normal(interaction.N)
+    w = len(interaction.offsets)
+    xi, zero = np.full(w, params.contact.creepage_long), np.zeros(w)
+    period = interaction.L if interaction.cell is not None else None
+    t, _ = _best(lambda: passage_wear(params, np.maximum(interaction.solve(r).force, 0.0), r, xi, zero, zero,
+                                      period_m=period), 3)
+    return t
+
+
 def cells(bays: list[int], per_bay: int, speed: float, wheels: int = 1) -> None:
+    import tracemalloc
+
     from railrough.components import cell_moving_load
     from railrough.components.cell import Cell
 
-    model = TrackModel.from_parameters(load_parameters())
-    tol = load_parameters().numerics.quadrature_tol
+    params = load_parameters(overrides={"operation.wheel_offsets_m": CLASS87_OFFSETS[:wheels],
+                                        "operation.speed_m_s": speed})
+    model = TrackModel.from_parameters(params)
+    tol = params.numerics.quadrature_tol
     offsets = tuple(-d for d in CLASS87_OFFSETS[:wheels])
-    t_fast, _ = _best(lambda: moving_load.moving_receptance_matrices(model, speed, per_bay, offsets, tol=tol), 2)
+    t_fast, A1 = _best(lambda: moving_load.moving_receptance_matrices(model, speed, per_bay, offsets, tol=tol), 2)
     t_ref, _ = _best(lambda: moving_load_reference.moving_receptance_matrices(model, speed, per_bay, offsets,
                                                                              tol=tol), 2)
-    print(f"cells, {wheels} wheel(s) at {speed:g} m/s, {per_bay} harmonics per bay, tol {tol:g}; one bay: fast method "
-          f"{t_fast:.2f} s, first method {t_ref:.2f} s")
+    block1 = _block(params, WheelTrackInteraction(params, harmonics=per_bay, cache=_Given(A1)))
+    print(f"cells, {wheels} wheel(s) at {speed:g} m/s, {per_bay} harmonics per bay "
+          f"({params.sleeper.spacing_m / per_bay * 100:.3g} cm), tol {tol:g}; one bay: fast method {t_fast:.2f} s, "
+          f"first method {t_ref:.2f} s, a growth block {block1 * 1e3:.1f} ms")
     for n in bays:
         cell = Cell.scattered(n, 0.6, 0.05, seed=1) if n > 1 else Cell((0.6,))
         a = np.asarray(offsets)
         separations = np.unique(np.round(a[:, None] - a[None, :], 12))
+        tracemalloc.start()
         t0 = time.perf_counter()
-        _, rule = cell_moving_load.separation_blocks(model, cell, speed, per_bay * n, separations, tol=tol)
+        A = cell_moving_load.moving_receptance_matrices(model, cell, speed, per_bay * n, offsets, tol=tol)
         dt = time.perf_counter() - t0
+        interaction = WheelTrackInteraction(params, harmonics=per_bay * n, cache=_Given(A), cell=cell)
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        rule = cell_moving_load.build_rule(model, cell, speed, per_bay * n, 0.0, separations, tol)
+        block = _block(params, interaction)
         print(f"  {n:3d} bays, {per_bay * n:5d} harmonics: {dt:8.2f} s = {dt / t_ref:7.1f} x the first method on one "
-              f"bay, {dt / t_fast:8.1f} x the fast one; {len(rule.nodes)} nodes")
+              f"bay, {dt / t_fast:8.1f} x the fast one; {len(rule.nodes)} nodes; peak memory {peak / 2**30:.2f} GiB "
+              f"(matrices and the factorised operator); a growth block {block * 1e3:.1f} ms = "
+              f"{block / block1:.1f} x one bay's")
+        del A, interaction
 
 
 def main():

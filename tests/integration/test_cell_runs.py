@@ -150,3 +150,20 @@ def test_libcosim_runs_the_ssp_of_a_cell_like_the_fmu_backend(tmp_path, libcosim
         scale = np.ptp(mine[k] - mine[0])
         assert scale > 0
         assert np.max(np.abs(theirs[k - 1] - mine[k])) <= 1e-9 * np.max(np.abs(mine[k])), k
+
+
+def test_a_costly_cell_is_said_before_the_run_with_a_wavelength_that_is_not():
+    import re
+
+    ten = {"cell": {"bays": 10, "spacing_sd": 0.05}}
+    said = [w for w in load_scenario(ten).warnings if w.startswith("cell.bays = 10")]
+    assert len(said) == 1 and "min" in said[0] and "GiB" in said[0], said
+    hint = float(re.search(r"numerics.min_wavelength_m = ([0-9.]+) takes about", said[0]).group(1))
+    assert 0.005 < hint <= 0.05
+    shorter = {**ten, "numerics": {"min_wavelength_m": hint}}
+    assert not [w for w in load_scenario(shorter).warnings if w.startswith("cell.bays")]
+    # four wheels cost more: the same wavelength is said again
+    four = {**shorter, "operation": {"wheel_offsets_m": [0.0, 3.3, 10.0, 13.3]}}
+    assert [w for w in load_scenario(four).warnings if w.startswith("cell.bays")]
+    assert not [w for w in load_scenario({"cell": {"bays": 2}, "numerics": {"min_wavelength_m": 0.01}}).warnings
+                if w.startswith("cell.bays")]

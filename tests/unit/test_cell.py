@@ -58,3 +58,17 @@ def test_a_scattered_cell_keeps_its_length_and_its_spread():
     assert np.std([c.pad_factors for c in cells]) == pytest.approx(0.2, rel=0.1)
     assert Cell.scattered(10, 0.6, 0.05, seed=3) == Cell.scattered(10, 0.6, 0.05, seed=3)
     assert Cell.scattered(10, 0.6, 0.05, seed=3) != Cell.scattered(10, 0.6, 0.05, seed=4)
+
+
+def test_the_cost_estimate_grows_as_the_assembly_and_the_rule_do():
+    from railrough.components.cell_cost import ASSEMBLY_S, cell_cost
+
+    one = cell_cost(10, 200, 6.0)
+    # twice the bays at the same harmonics per bay: between the rule's growth, K (2M+1), about 2 * 2^0.6 * 2
+    # fold, and the assembly's, K n (2M+1)^2, about 2^0.6 * 2 * 4 fold
+    two = cell_cost(20, 400, 12.0)
+    assert 4 * 2**0.6 < two.seconds / one.seconds < 8 * 2**0.6 * 1.01
+    # every distinct separation is one more assembly: the Class 87's nine cost more than nine times one wheel's
+    four = cell_cost(10, 200, 6.0, (0.0, 3.3, 10.0, 13.3))
+    assert four.seconds > 9 * ASSEMBLY_S * 240 * 20 * 10**0.6 * 10 * 401**2
+    assert four.memory > one.memory

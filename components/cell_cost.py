@@ -1,0 +1,78 @@
+"""What the moving loads of a cell of several bays cost, estimated before they are computed.
+
+The matrices of :mod:`.cell_moving_load` are sums over the nodes of one wavenumber rule: each node adds a
+product of ``(2M+1) x n`` by ``n x n`` by ``n x (2M+1)`` factors per wheel separation, so the assembly costs
+``K n (2M+1)^2`` per separation for ``K`` nodes, and the rule's bisection ``K (2M+1)`` evaluations of the
+integrands.  ``K`` grows with the harmonics per bay and slowly with the bays (about ``n^0.6``); separations
+other than 0 add the nodes that follow ``exp(i g' d)`` out to the cross-wheel reach.  The constants were
+fitted to ``python benchmarks/track.py --cells 1 2 5 10 20 --cell-harmonics 20``, ``--cells 2
+--cell-harmonics 120``, ``--cells 10 --cell-harmonics 30`` and ``--cells 2 5 --cell-wheels 4`` on a 2-core
+machine (``docs/track.md``); the estimate is within a factor of 2 of those runs.  Pure Python: the scenario
+check calls it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+__all__ = ["CellCost", "cell_cost"]
+
+#: Seconds per complex multiply-add of the assembly, and per integrand evaluation of the rule.
+ASSEMBLY_S = 2.2e-10
+RULE_S = 3.8e-7
+#: Nodes of the rule per harmonic per bay, times bays^0.6.
+NODES_PER_HARMONIC = 240.0
+NODES_BAYS_EXPONENT = 0.6
+#: Nodes per oscillation of exp(i g' d) over the cross-wheel reach (separations other than 0).
+NODES_PER_OSCILLATION = 17.5
+#: The rule's bisection holds about this many levels' integrals of every proxy entry at once.
+RULE_LEVELS_HELD = 3.4
+_GL_ORDER = 8
+_CROSS_HARMONICS = 120  # of components.cell_moving_load
+
+
+class CellCost(tuple):
+    """``(seconds, bytes)``: the estimated time and peak memory of a cell's moving-load matrices."""
+
+    __slots__ = ()
+
+    def __new__(cls, seconds: float, memory: float):
+        return super().__new__(cls, (float(seconds), float(memory)))
+
+    @property
+    def seconds(self) -> float:
+        return self[0]
+
+    @property
+    def memory(self) -> float:
+        return self[1]
+
+
+def cell_cost(bays: int, harmonics: int, length_m: float, offsets_m: Sequence[float] = (0.0,)) -> CellCost:
+    """Estimated time [s] and peak memory [bytes] of the moving-load matrices of a cell and of the operator.
+
+    Parameters
+    ----------
+    bays : int
+        Bays of the cell ``n``.
+    harmonics : int
+        Harmonics ``M`` of the cell's period (``floor(Lc / min_wavelength)``).
+    length_m : float
+        The cell's length ``Lc`` [m].
+    offsets_m : sequence of float
+        The wheels' offsets [m]: their distinct separations each cost an assembly.
+    """
+    n, M = int(bays), int(harmonics)
+    nh = 2 * M + 1
+    seps = {round(a - b, 9) for a in offsets_m for b in offsets_m}
+    far = max(abs(d) for d in seps)
+    reach = 2 * math.pi / length_m * (max(M, _CROSS_HARMONICS * n) + 4 * n)
+    nodes = NODES_PER_HARMONIC * (M / n) * n**NODES_BAYS_EXPONENT
+    nodes += NODES_PER_OSCILLATION * reach * far / (2 * math.pi)
+    seconds = ASSEMBLY_S * nodes * n * nh**2 * len(seps) + RULE_S * nodes * nh
+    proxies = (2 * nh - 1) * len(seps) + nh
+    wheels = len(offsets_m)
+    matrices = 16.0 * (wheels * nh) ** 2 + 2 * 16.0 * (wheels * 2 * M) ** 2
+    memory = RULE_LEVELS_HELD * nodes / _GL_ORDER * proxies * 16.0 + matrices
+    return CellCost(seconds, memory)
