@@ -152,16 +152,13 @@ def cells(bays: list[int], per_bay: int, speed: float, wheels: int = 1) -> None:
           f"first method {t_ref:.2f} s, a growth block {block1 * 1e3:.1f} ms")
     for n in bays:
         cell = Cell.scattered(n, 0.6, 0.05, seed=1) if n > 1 else Cell((0.6,))
-        a = np.asarray(offsets)
-        separations = np.unique(np.round(a[:, None] - a[None, :], 12))
         tracemalloc.start()
         t0 = time.perf_counter()
-        A = cell_moving_load.moving_receptance_matrices(model, cell, speed, per_bay * n, offsets, tol=tol)
+        A, rule = cell_moving_load.matrices_and_rule(model, cell, speed, per_bay * n, offsets, tol=tol)
         dt = time.perf_counter() - t0
         interaction = WheelTrackInteraction(params, harmonics=per_bay * n, cache=_Given(A), cell=cell)
         peak = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
-        rule = cell_moving_load.build_rule(model, cell, speed, per_bay * n, 0.0, separations, tol)
         block = _block(params, interaction)
         print(f"  {n:3d} bays, {per_bay * n:5d} harmonics: {dt:8.2f} s = {dt / t_ref:7.1f} x the first method on one "
               f"bay, {dt / t_fast:8.1f} x the fast one; {len(rule.nodes)} nodes; peak memory {peak / 2**30:.2f} GiB "

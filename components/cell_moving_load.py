@@ -53,7 +53,8 @@ from .moving_load import WavenumberRule
 from .moving_load_reference import _initial_panels, _map, _taper, bisect_panels
 from .track import TrackModel
 
-__all__ = ["bloch_support_matrix", "bloch_support_remainder", "build_rule", "separation_blocks", "moving_receptance_matrices", "alpha"]
+__all__ = ["bloch_support_matrix", "bloch_support_remainder", "build_rule", "separation_blocks",
+           "moving_receptance_matrices", "matrices_and_rule", "alpha"]
 
 _GL_ORDER = 8
 # Cross-wheel integrands are integrated up to the wavenumber of bay harmonic _CROSS_HARMONICS and tapered
@@ -341,17 +342,23 @@ def moving_receptance_matrices(model: TrackModel, cell: Cell, speed: float, harm
         ``A[v, w, p, m] = alpha_{p-m}(Omega0 + m omega_c; a_w -> a_v)``, harmonics of
         ``omega_c = 2 pi c / Lc`` [m/N] (``offsets`` the positions ``a_w`` at time 0, in the cell's frame).
     """
+    return matrices_and_rule(model, cell, speed, harmonics, offsets, omega0, tol)[0]
+
+
+def matrices_and_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, offsets=(0.0,),
+                      omega0: float = 0.0, tol: float = 1e-7) -> tuple[np.ndarray, WavenumberRule]:
+    """:func:`moving_receptance_matrices` and the wavenumber rule they were integrated with."""
     a = np.asarray(offsets, dtype=float)
     m = _harmonic_range(harmonics)
     Lc = cell.length
     sep = np.round(a[:, None] - a[None, :], 12)
-    blocks, _ = separation_blocks(model, cell, speed, harmonics, np.unique(sep), omega0, tol=tol)
+    blocks, rule = separation_blocks(model, cell, speed, harmonics, np.unique(sep), omega0, tol=tol)
     A = np.empty((len(a), len(a), len(m), len(m)), dtype=complex)
     for v in range(len(a)):
         for w in range(len(a)):
             A[v, w] = (np.exp(2j * np.pi * m * a[v] / Lc)[:, None] * blocks[float(sep[v, w])]
                        * np.exp(-2j * np.pi * m * a[w] / Lc)[None, :])
-    return A
+    return A, rule
 
 
 def alpha(model: TrackModel, cell: Cell, speed: float, omega: float, a: float = 0.0, b: float = 0.0,

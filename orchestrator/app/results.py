@@ -211,7 +211,7 @@ def final_figures(log: RecordLog, constants: dict[str, np.ndarray], last: np.nda
 
 #: The coordinates of results.nc: dimension -> (units, long name).  One wavenumber convention: cycles per
 #: metre (1/m, the inverse wavelength), as the standards name the bands; the harmonic n of the bay is n / L.
-COORDINATES = {"x": ("m", "position in the sleeper bay, x_i = i L / N"),
+COORDINATES = {"x": ("m", "position in the period, x_i = i L / N (L: the sleeper bay, or a cell of several bays)"),
                "band": ("1/m", "band centre wavenumber 10^(j/10), cycles per metre (1 / wavelength)"),
                "harmonic": ("1/m", "wavenumber n / L of the harmonic n, cycles per metre (1 / wavelength)"),
                "wheel": ("1", "wheel number")}
@@ -278,6 +278,7 @@ def write_netcdf(path: Path, log: RecordLog, constants: dict[str, np.ndarray], p
                                             "band level minus the ISO 3095 limit (NaN: no level or no limit in the "
                                             "band)")
         noise_variables = noise.create_variables(ds, log, constants, settings, define)
+        _cell_variables(ds, parameters)
         for start in range(0, count, CHUNK):
             rows = log.rows(start, start + CHUNK)
             sl = slice(start, start + len(rows))
@@ -539,6 +540,32 @@ def report_figure(log: RecordLog, constants: dict[str, np.ndarray], settings: di
 def write_report(path: Path, log: RecordLog, constants: dict[str, np.ndarray], settings: dict[str, Any]) -> Path:
     """``report.png``: :func:`report_figure` on one A4 landscape page."""
     return save_png(report_figure(log, constants, settings), Path(path))
+
+
+def _cell(parameters: dict[str, Any]):
+    """The cell of several bays the track FMU ran on (from its recorded ``cell.*`` parameters), or None."""
+    from railrough.components.cell import Cell
+
+    key = "track.cell.{}".format
+    if int(parameters.get(key("bays"), 1)) <= 1 or "track.sleeper.spacing_m" not in parameters:
+        return None
+    return Cell.scattered(int(parameters[key("bays")]), float(parameters["track.sleeper.spacing_m"]),
+                          float(parameters[key("spacing_sd")]), float(parameters[key("pad_sd")]),
+                          int(parameters[key("seed")]))
+
+
+def _cell_variables(ds, parameters: dict[str, Any]) -> None:
+    """The bays and supports of the cell drawn from the ``[cell]`` scatter (dimension ``bay``), if any."""
+    cell = _cell(parameters)
+    if cell is None:
+        return
+    ds.createDimension("bay", cell.bays)
+    define(ds, "support_x", ("bay",), "m", "position of the support at the start of each bay of the cell "
+           "(x = 0: the first)")[:] = cell.supports
+    define(ds, "bay_length", ("bay",), "m", "length of each bay of the cell (cell.spacing_sd about "
+           "sleeper.spacing_m)")[:] = np.asarray(cell.bays_m)
+    define(ds, "pad_factor", ("bay",), "1", "factor on the pad stiffness of the support at the start of each "
+           "bay (cell.pad_sd)")[:] = np.asarray(cell.pad_factors)
 
 
 def write_results(directory: Path, log: RecordLog, constants: dict[str, np.ndarray], parameters: dict[str, Any],

@@ -94,6 +94,12 @@ def test_an_unequal_cell_runs_as_the_in_process_growth_loop(tmp_path):
     cell = params.track_cell()
     assert cell.bays == 3 and len(set(np.round(cell.bays_m, 9))) == 3 and len(set(cell.pad_factors)) == 3
     assert x[1] == pytest.approx(cell.length / (3 * SMALL))
+    with xr.open_dataset(tmp_path / "o" / "results.nc") as ds:  # the cell the track ran on, as drawn
+        np.testing.assert_array_equal(ds["bay_length"].values, cell.bays_m)
+        np.testing.assert_array_equal(ds["pad_factor"].values, cell.pad_factors)
+        np.testing.assert_allclose(ds["support_x"].values, np.cumsum((0.0,) + cell.bays_m[:-1]), rtol=1e-15)
+        for name in ("bay_length", "pad_factor", "support_x", "x"):
+            assert ds[name].attrs["units"] and ds[name].attrs["long_name"], name
     theirs = grow(params, WheelTrackInteraction(params), 20000, 2, initial=start)
     change = mine[-1] - start
     assert np.ptp(change) > 1e-3 * np.ptp(start)
@@ -167,3 +173,12 @@ def test_a_costly_cell_is_said_before_the_run_with_a_wavelength_that_is_not():
     assert [w for w in load_scenario(four).warnings if w.startswith("cell.bays")]
     assert not [w for w in load_scenario({"cell": {"bays": 2}, "numerics": {"min_wavelength_m": 0.01}}).warnings
                 if w.startswith("cell.bays")]
+
+
+def test_the_bands_empty_on_one_bay_hold_harmonics_from_three_bays():
+    from railrough.components import roughness as rg
+
+    bands = [3, 4, 6]  # 50, 40 and 25 cm
+    levels = {n: rg.band_levels(_profile(SMALL * n), 0.6 * n, bands).level_dB for n in (1, 2, 3, 10)}
+    assert np.isnan(levels[1]).all() and np.isnan(levels[2]).sum() == 1
+    assert np.isfinite(levels[3]).all() and np.isfinite(levels[10]).all()
