@@ -105,14 +105,16 @@ def _phi(u: np.ndarray, delta: np.ndarray, Lc: float, series: np.ndarray) -> np.
     ``B_k(r)/k!`` of ``delta`` (:func:`_bernoulli_polynomials`); returns (K, n, n).
     """
     z = (1j * Lc * u)[:, None, None]
-    small = np.abs(z) < 1.0
-    zs = np.where(small, z, 0.0)
-    total = np.zeros(np.broadcast_shapes(z.shape, delta.shape), dtype=complex)
-    for k in range(series.shape[0] - 1, -1, -1):  # Horner in z
-        total = total * zs + series[k]
-    zb = np.where(small, 1.0, z)
-    closed = (1j / zb) * (1.0 - zb * np.exp(zb * (delta / Lc)) / np.expm1(zb))
-    return np.where(small, -1j * total, closed)
+    small = np.abs(z[:, 0, 0]) < 1.0
+    zb = np.where(small[:, None, None], 1.0, z)
+    out = (1j / zb) * (1.0 - zb * np.exp(zb * (delta / Lc)) / np.expm1(zb))
+    if small.any():  # the series where the closed form cancels
+        zs = z[small]
+        total = np.zeros(np.broadcast_shapes(zs.shape, delta.shape), dtype=complex)
+        for k in range(series.shape[0] - 1, -1, -1):  # Horner in z
+            total = total * zs + series[k]
+        out[small] = -1j * total
+    return out
 
 
 @lru_cache(maxsize=16)
@@ -233,10 +235,13 @@ def _proxy(model, cell, gp, omega0, speed, m, separations, harmonics):
     first off-diagonal ``p = m + 1`` with the phase ``exp(i g' d)``; last, the diagonal of ``d = 0``."""
     f = _factors(model, cell, gp, omega0, speed, m)
     Lc = cell.length
-    idx = np.arange(len(m))
-    diag = f.dinv / (2 * np.pi) - f.support(idx, idx, harmonics) / (2 * np.pi * Lc)
+    ew = np.matmul(f.E.conj(), f.W)  # (K, 2M+1, n): e_p^H W, shared by the diagonal and the off-diagonal
+    diag = f.dinv / (2 * np.pi) - (ew * f.E).sum(axis=2) * f.dinv**2 / (2 * np.pi * Lc)
     diag[:, harmonics] = f.reg0
-    off = -f.support(idx[1:], idx[:-1], harmonics) / (2 * np.pi * Lc)
+    off = (ew[:, 1:] * f.E[:-1]).sum(axis=2) * f.dinv[:, 1:] * f.dinv[:, :-1]
+    off[:, harmonics - 1] = f.row0[:, harmonics - 1]  # (p, m) = (0, -1): row p = 0
+    off[:, harmonics] = f.col0[:, harmonics + 1]  # (p, m) = (1, 0): column m = 0
+    off *= -1.0 / (2 * np.pi * Lc)
     cols = []
     for d in separations:
         ph = _separation_weight(gp, d, cell, harmonics)[:, None]
@@ -263,13 +268,13 @@ def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omeg
     cross = np.repeat([d != 0 for d in seps], width)
 
     def integrate(lo_, hi_, kind_, panels=64):
-        out = []
+        out = np.empty((len(lo_), ncheck + len(m)), dtype=complex)
         for i in range(0, len(lo_), panels):
             sl = slice(i, i + panels)
             g, wt = _map(lo_[sl], hi_[sl], kind_[sl], x, w, tails[kind_[sl]][:, None])
             vals = _proxy(model, cell, g.ravel(), omega0, speed, m, seps, harmonics)
-            out.append(np.einsum("pk,pkc->pc", wt, vals.reshape(g.shape + (-1,))))
-        return np.concatenate(out) if out else np.zeros((0, ncheck + len(m)), dtype=complex)
+            out[sl] = np.einsum("pk,pkc->pc", wt, vals.reshape(g.shape + (-1,)))
+        return out
 
     # Each entry to tol of its own L1 scale, floored at a fraction of the point receptance's: an entry that
     # vanishes (those between harmonics of different bays on a cell of equal bays) is round-off.

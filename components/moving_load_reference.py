@@ -213,6 +213,10 @@ def _initial_panels(L, harmonics, g0, separations, reach=None):
     return np.array(lo), np.array(hi), np.array(kind), tails
 
 
+#: Bytes of the temporaries of one pass of :func:`bisect_panels` over a level's panels.
+_BISECT_BYTES = 64 * 2**20
+
+
 def bisect_panels(integrate, lo, hi, kind, ncheck: int, cross: np.ndarray, tol: float, max_depth: int,
                   floor: float = 0.0):
     """Bisect panels until each agrees with its two halves (the adaptive rule of :func:`build_rule`).
@@ -227,17 +231,25 @@ def bisect_panels(integrate, lo, hi, kind, ncheck: int, cross: np.ndarray, tol: 
     accepted = []
     l1_accepted = 0.0
     converged = True
+    rows = max(1, _BISECT_BYTES // (16 * whole.shape[1]))  # the panels of one pass over temporaries
     for depth in range(max_depth + 1):
         mid = 0.5 * (lo + hi)
         left = integrate(lo, mid, kind)
         right = integrate(mid, hi, kind)
-        fine = left + right
-        err = np.abs(fine - whole)[:, :ncheck]
-        l1 = np.abs(left).sum(axis=0) + np.abs(right).sum(axis=0) + l1_accepted
+        # The change of each panel's proxies and the halves' L1, a few panels at a time: the level's
+        # integrals (whole, left, right) are the only arrays of its size.
+        err = np.empty((len(lo), ncheck))
+        l1 = np.zeros(whole.shape[1])
+        for i in range(0, len(lo), rows):
+            sl = slice(i, i + rows)
+            err[sl] = np.abs((left[sl, :ncheck] + right[sl, :ncheck]) - whole[sl, :ncheck])
+            l1 += np.abs(left[sl]).sum(axis=0) + np.abs(right[sl]).sum(axis=0)
+        del whole
+        l1 += l1_accepted
         scale = np.maximum(l1[:ncheck], floor * l1[ncheck:].max())
         scale[cross] = np.maximum(scale[cross], 1e-3 * l1[ncheck:].max())
-        within = err <= tol * np.maximum(scale, 1e-300)[None, :]
-        ok = within.all(axis=1)
+        ok = (err <= tol * np.maximum(scale, 1e-300)[None, :]).all(axis=1)
+        del err
         if depth == max_depth or len(lo) + np.count_nonzero(~ok) > _MAX_PANELS:
             converged = bool(ok.all())
             ok[:] = True
@@ -250,6 +262,7 @@ def bisect_panels(integrate, lo, hi, kind, ncheck: int, cross: np.ndarray, tol: 
         hi = np.concatenate([mid[bad], hi[bad]])
         kind = np.concatenate([kind[bad], kind[bad]])
         whole = np.concatenate([left[bad], right[bad]])
+        del left, right
     lo, hi, kind = (np.concatenate([a[i] for a in accepted]) for i in range(3))
     return lo, hi, kind, converged
 
