@@ -442,7 +442,7 @@ def cell_cost_warnings(physics: Mapping[str, Any]) -> list[str]:
             f"{cost(longer).memory / 2**30:.1f} GiB" if longer else "; fewer bays or wheels cost less")
     return [f"cell.bays = {bays} with harmonics down to numerics.min_wavelength_m = {lam:g} m: the moving loads of "
             f"the cell take about {_duration(found.seconds)} and {found.memory / 2**30:.1f} GiB to compute on two "
-            f"cores (an estimate, within a factor of 2; once per speed, then from run.operator_cache){hint}"]
+            f"cores (an estimate, within a factor of 2.5; once per speed, then from run.operator_cache){hint}"]
 
 
 def _duration(seconds: float) -> str:
