@@ -200,6 +200,33 @@ def test_ecos_runs_the_exported_ssp_like_the_jacobi_master_and_exits_0(ssp_and_j
         assert _relative(theirs[k], mine[k]) <= 1e-12, (k, _relative(theirs[k], mine[k]))
 
 
+@pytest.mark.slow
+def test_ecos_runs_the_exported_ssp_of_a_cell_of_three_bays_like_the_jacobi_master(small_scenario, tmp_path):
+    """The SSP of a track that repeats every three unequal bays ([cell]): 3 x 64 points, the same result."""
+    if importlib.util.find_spec("ecospy") is None:
+        pytest.skip("ecospy is not installed")
+    import xarray as xr
+
+    from railrough.orchestrator.app.runner import export_ssp, run
+
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(small_scenario(seed=11, algorithm="jacobi").replace(
+        "[run]", "[cell]\nbays = 3\nspacing_sd = 0.08\npad_sd = 0.15\nseed = 3\n\n[run]"))
+    ssp = export_ssp(scenario, tmp_path / "system.ssp")
+    assert run(ssp, tmp_path / "jacobi", backend="fmu", quiet=True, plots=False)["finished"]
+    with xr.open_dataset(tmp_path / "jacobi" / "results.nc") as ds:
+        mine = ds["roughness"].values[1:].copy()
+    roughness = [f"roughness[{i}]" for i in range(1, 3 * N + 1)]
+    proc, rows = H.run_master(H.ECOS_CHILD, sys.executable, H.ssp_for_ecos(ssp, tmp_path / "ecos.ssp"), 3, STEP,
+                              "store", roughness, timeout=300)
+    assert proc.returncode == 0, f"{H.exit_text(proc.returncode)}\n{proc.stderr[-2000:]}"
+    theirs = np.array(rows)
+    assert theirs.shape == mine.shape == (3, 3 * N)
+    assert not np.array_equal(mine[0], mine[2])
+    for k in range(3):
+        assert _relative(theirs[k], mine[k]) <= 1e-12, (k, _relative(theirs[k], mine[k]))
+
+
 def test_ecos_applies_one_parameter_set_so_the_exported_names_are_made_one(ssp_and_jacobi, tmp_path):
     """ssp_for_ecos renames every component's ParameterSet alike and changes nothing else."""
     import zipfile

@@ -182,3 +182,31 @@ def test_the_bands_empty_on_one_bay_hold_harmonics_from_three_bays():
     levels = {n: rg.band_levels(_profile(SMALL * n), 0.6 * n, bands).level_dB for n in (1, 2, 3, 10)}
     assert np.isnan(levels[1]).all() and np.isnan(levels[2]).sum() == 1
     assert np.isfinite(levels[3]).all() and np.isfinite(levels[10]).all()
+
+
+@pytest.mark.slow
+def test_build_fmus_for_a_cell_and_a_run_that_needs_other_bays(tmp_path, capsys):
+    from fmpy import read_model_description
+    from fmpy.validation import validate_fmu
+
+    from railrough.orchestrator.cli import main
+
+    fmus = tmp_path / "f"
+    assert main(["build-fmus", "--out", str(fmus), "--grid-points", "32", "--bays", "3"]) == 0
+    for name in ("RoughnessStore", "TrackDynamics"):
+        assert validate_fmu(str(fmus / f"{name}.fmu")) == []
+    store = {v.name: v for v in read_model_description(str(fmus / "RoughnessStore.fmu")).modelVariables}
+    assert "roughness[96]" in store and "roughness[97]" not in store
+    assert store["cell.bays"].start == "3" and store["numerics.grid_points"].start == "32"
+    assert store["period"].causality == "calculatedParameter"
+    track = {v.name for v in read_model_description(str(fmus / "TrackDynamics.fmu")).modelVariables}
+    assert {"force[1,96]", "cell.spacing_sd", "cell.seed"} <= track
+    capsys.readouterr()
+    scenario = tmp_path / "s.toml"
+    scenario.write_text("[numerics]\ngrid_points = 32\nmin_wavelength_m = 0.04\n[cell]\nbays = 2\n")
+    assert main(["run", str(scenario), "--fmus", str(fmus), "--out", str(tmp_path / "o"), "--quiet"]) == 1
+    said = capsys.readouterr().out
+    assert "was built for 32 grid points per bay over 3 bays and 1 wheel, the scenario has 32 grid points per " \
+           "bay over 2 bays and 1 wheel" in said and "--bays 2" in said, said
+    assert main(["build-fmus", "--out", str(tmp_path / "g"), "--bays", "0"]) == 1
+    assert "--bays = 0: outside the allowed range [1, 200]" in capsys.readouterr().out
