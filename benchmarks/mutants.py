@@ -270,6 +270,9 @@ MUTANTS = (
            ("tests/integration/test_cell_runs.py",)),
     Mutant("the system connects one bay's points of a cell", "orchestrator/app/scenario_system.py",
            "connections(n * bays, w)", "connections(n, w)", ("tests/integration/test_cell_runs.py",)),
+    Mutant("a cell given bay by bay takes its ballast factors as its pads", "components/parameters.py",
+           "c.pad_factors, c.ballast_factors, c.loss_factors)", "c.ballast_factors, c.pad_factors, c.loss_factors)",
+           ("tests/integration/test_cell_runs.py",)),
     Mutant("the cell's scatter ignores its seed", "components/parameters.py",
            "c.spacing_sd, c.pad_sd, c.seed)", "c.spacing_sd, c.pad_sd, 0)", ("tests/integration/test_cell_runs.py",)),
 )

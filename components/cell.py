@@ -42,7 +42,8 @@ def _check(name: str, values: tuple[float, ...], n: int, lo: float, hi: float, p
         return
     for j, v in enumerate(values):
         if not (np.isfinite(v) and lo <= v <= hi):
-            problems.append(f"{name}[{j}] = {v!r}: outside the allowed range [{lo:g}, {hi:g}]")
+            shown = repr(v) if len(repr(v)) <= 13 else f"{v:.12g}"  # a computed bay's round-off left out
+            problems.append(f"{name}[{j}] = {shown}: outside the allowed range [{lo:g}, {hi:g}]")
 
 
 @dataclass(frozen=True)
@@ -93,23 +94,35 @@ class Cell:
 
     @classmethod
     def scattered(cls, bays: int, spacing: float, spacing_sd: float = 0.0, pad_sd: float = 0.0,
-                  seed: int = 0) -> "Cell":
+                  seed: int = 0, bay_factors=(), pad_factors=(), ballast_factors=(), loss_factors=()) -> "Cell":
         """``bays`` bays of mean length ``spacing`` [m] with a relative standard deviation ``spacing_sd``, and
-        pad stiffness factors of mean 1 and relative standard deviation ``pad_sd`` (both normal, drawn from
-        numpy's generator of ``seed``; the bays rescaled to the mean exactly, so the cell is ``bays`` times
-        ``spacing`` long; a draw beyond half or one and a half times the mean clipped there first, the pad
-        factors clipped to their range).
+        pad stiffness factors with a relative standard deviation ``pad_sd`` (both normal, drawn from numpy's
+        generator of ``seed``; a draw beyond half or one and a half times the mean clipped there first, the pad
+        factors clipped to their range), about given ones.
+
+        ``bay_factors`` (each bay's length relative to ``spacing``) and ``pad_factors`` are the means the
+        scatter multiplies (empty: every one 1); ``ballast_factors`` and ``loss_factors`` are taken as they are
+        (empty: 1).  The bays are rescaled to the mean ``spacing`` exactly, so the cell is ``bays`` times
+        ``spacing`` long.
 
         Raises
         ------
         CellError
-            If a bay falls outside :data:`BAY_RANGE_M` (a mean near the range's ends).
+            If a list has not one value per bay, or a bay falls outside :data:`BAY_RANGE_M` (a mean near the
+            range's ends).
         """
+        given = {"bay_factors": bay_factors, "pad_factors": pad_factors}
+        wrong = [f"{k}: {len(v)} values for {bays} bays; give one per bay, or none" for k, v in given.items()
+                 if len(v) not in (0, bays)]
+        if wrong:
+            raise CellError(wrong)
+        base = np.asarray(bay_factors, dtype=float) if len(bay_factors) else np.ones(bays)
         rng = np.random.default_rng(seed)
-        lengths = spacing * np.clip(1.0 + spacing_sd * rng.standard_normal(bays), 0.5, 1.5)
+        lengths = spacing * base * np.clip(1.0 + spacing_sd * rng.standard_normal(bays), 0.5, 1.5)
         lengths = lengths * (bays * spacing / lengths.sum())
-        pads = np.clip(1.0 + pad_sd * rng.standard_normal(bays), *PAD_FACTOR_RANGE)
-        return cls(tuple(lengths), tuple(pads))
+        pad_base = np.asarray(pad_factors, dtype=float) if len(pad_factors) else np.ones(bays)
+        pads = np.clip(pad_base * (1.0 + pad_sd * rng.standard_normal(bays)), *PAD_FACTOR_RANGE)
+        return cls(tuple(lengths), tuple(pads), tuple(ballast_factors), tuple(loss_factors))
 
     @property
     def bays(self) -> int:

@@ -79,7 +79,7 @@ class Declaration:
         ``real``, ``integer``, ``boolean``, ``choice`` (one of ``choices``),
         ``text``, ``path`` (a file, relative to the scenario; empty: none),
         ``folder`` (a directory, relative to the scenario, created if missing;
-        empty: none), ``reals`` (a list of reals, one per wheel), ``names``
+        empty: none), ``reals`` (a list of reals: one per wheel, one per bay), ``names``
         (a list of texts) or ``mix`` (a list of vehicle types: tables of
         ``share`` and any of :data:`MIX_FIELDS`).
     default : object
@@ -105,6 +105,9 @@ class Declaration:
     label : str
         A short name for an axis or a legend ("pad stiffness"), when the
         start of the description is not one (:attr:`short`).
+    empty : str
+        For a list (``reals``) that may be empty: what an empty list means
+        (``"every support 1"``); a list without it must hold a value.
     """
 
     key: str
@@ -118,6 +121,7 @@ class Declaration:
     fmu_name: str = ""
     why: str = ""
     label: str = ""
+    empty: str = ""
 
     @property
     def section(self) -> str:
@@ -152,6 +156,8 @@ class Declaration:
             lo, hi, lo_open, hi_open = self.bounds()
             left, right = "(" if lo_open else "[", ")" if hi_open else "]"
             text = f"{left}{_num(lo)}, {_num(hi)}{right}"
+            if self.kind == "reals" and self.empty:
+                return f"each in {text}, or empty ({self.empty})"
             return f"each in {text}" if self.kind == "reals" else text
         if self.kind == "boolean":
             return "true or false"
@@ -192,7 +198,7 @@ class Declaration:
         if kind == "components":
             return _check_components(label, value)
         if kind == "reals":
-            if not isinstance(value, list) or not value:
+            if not isinstance(value, list) or not (value or self.empty):
                 return [f"{label} = {value!r}: expected a non-empty list of numbers in {self.unit}"]
             problems: list[str] = []
             for i, v in enumerate(value):
@@ -213,7 +219,7 @@ class Declaration:
             return [f"{label} = {value!r}: expected a number, got {type(value).__name__}"]
         lo, hi, lo_open, hi_open = self.bounds()
         v = float(value)
-        interval = self.range_text().removeprefix("each in ")
+        interval = self.range_text().removeprefix("each in ").partition(", or empty")[0]
         if not math.isfinite(v):
             return [f"{label} = {value!r}: must be finite, allowed range {interval}"]
         if (v <= lo if lo_open else v < lo) or (v >= hi if hi_open else v > hi):
@@ -373,6 +379,23 @@ PHYSICS: tuple[Declaration, ...] = (
       "relative standard deviation of the pad stiffness of the cell's supports about pad.stiffness_N_m (normal)",
       RAILROUGH, why="from equal pads to 50 %, worn and new pads side by side; a larger scatter would draw pads of "
                      "negative stiffness", label="pad stiffness scatter"),
+    D("cell.bay_factors", "reals", [], "1", "[0.1, 10]",
+      "length of each bay relative to sleeper.spacing_m, rescaled to a mean of 1 (bay j from support j to j + 1); "
+      "one per bay", RAILROUGH, empty="equal bays",
+      why="from a tenth to ten times the mean bay; each bay must also lie in 0.2-2 m, as sleeper.spacing_m",
+      label="bay length factors"),
+    D("cell.pad_factors", "reals", [], "1", "[0.01, 100]",
+      "factor on pad.stiffness_N_m of the support at the start of each bay (cell.pad_sd scatters about it); one "
+      "per bay", RAILROUGH, empty="every pad the track's own",
+      why="from a pad a hundred times softer to one a hundred times stiffer", label="pad factors"),
+    D("cell.ballast_factors", "reals", [], "1", "[0, 100]",
+      "factor on ballast.stiffness_N_m under the support at the start of each bay; 0: a hanging sleeper (its "
+      "mass on the pad, nothing under it); one per bay", RAILROUGH, empty="every support on the track's ballast",
+      why="from a hanging sleeper to ballast a hundred times stiffer", label="ballast factors"),
+    D("cell.loss_factors", "reals", [], "1", "[0, 10]",
+      "factor on pad.loss_factor and ballast.loss_factor of the support at the start of each bay; one per bay",
+      RAILROUGH, empty="every support the track's own",
+      why="from undamped supports to ten times the track's loss", label="support loss factors"),
     D("cell.seed", "integer", 0, "1", "[0, 2147483647]",
       "seed of numpy's generator drawing the cell's bay lengths and pad factors", RAILROUGH,
       why="any seed an FMI integer (32 bits, signed) holds", label="cell seed"),

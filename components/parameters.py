@@ -121,17 +121,26 @@ def cell_problems(doc: Mapping[str, Any]) -> list[str]:
     """The rules of the ``[cell]`` settings beyond each value's range: a scatter needs several bays, and the
     cell drawn must be one (each bay in :data:`~.cell.BAY_RANGE_M`)."""
     c = doc["cell"]
+    lists = ("bay_factors", "pad_factors", "ballast_factors", "loss_factors")
     if c["bays"] == 1:
         return [f"cell.{k} = {c[k]!r}: a scatter needs a cell of several bays; set cell.bays (2 to 200)"
-                for k in ("spacing_sd", "pad_sd") if c[k] != 0.0]
+                for k in ("spacing_sd", "pad_sd") if c[k] != 0.0] + [
+                f"cell.{k} = {c[k]!r}: factors per bay need a cell of several bays; set cell.bays (2 to 200)"
+                for k in lists if c[k]]
+    wrong = [f"cell.{k}: {len(c[k])} values for cell.bays = {c['bays']}; give one per bay, or none"
+             for k in lists if len(c[k]) not in (0, c["bays"])]
+    if wrong:
+        return wrong
     from .cell import Cell, CellError  # numpy: only for a cell
 
     try:
-        Cell.scattered(c["bays"], doc["sleeper"]["spacing_m"], c["spacing_sd"], c["pad_sd"], c["seed"])
+        Cell.scattered(c["bays"], doc["sleeper"]["spacing_m"], c["spacing_sd"], c["pad_sd"], c["seed"],
+                       *(c[k] for k in lists))
     except CellError as exc:
+        given = ", ".join(f"cell.{k}" for k in lists if c[k])
         return [f"the cell drawn by cell.bays = {c['bays']!r}, cell.spacing_sd = {c['spacing_sd']!r}, "
-                f"cell.seed = {c['seed']!r} about sleeper.spacing_m = {doc['sleeper']['spacing_m']!r}: {p}"
-                for p in exc.problems]
+                f"cell.seed = {c['seed']!r}{' and ' + given if given else ''} about sleeper.spacing_m = "
+                f"{doc['sleeper']['spacing_m']!r}: {p}" for p in exc.problems]
     return []
 
 
@@ -179,7 +188,8 @@ class _ParametersBase:
         c = self.cell
         if c.bays == 1:
             return None
-        return Cell.scattered(c.bays, self.sleeper.spacing_m, c.spacing_sd, c.pad_sd, c.seed)
+        return Cell.scattered(c.bays, self.sleeper.spacing_m, c.spacing_sd, c.pad_sd, c.seed, c.bay_factors,
+                              c.pad_factors, c.ballast_factors, c.loss_factors)
 
     @property
     def period_m(self) -> float:

@@ -37,5 +37,6 @@ def parameter_items(document: dict[str, dict[str, Any]]) -> Iterator[tuple[str, 
     for name, value in flatten(document).items():
         key, _, index = name.partition("[")
         decl = table.by_key(key)
-        desc = describe(decl) + (f"; wheel {index.rstrip(']')}" if index else "")
+        what = "bay" if decl.section == "cell" else "wheel"
+        desc = describe(decl) + (f"; {what} {index.rstrip(']')}" if index else "")
         yield name, float(value) if decl.kind == "reals" else value, decl.unit, desc

@@ -40,6 +40,9 @@ class ScenarioSlave(RailroughSlave):
         doc["operation"]["wheel_offsets_m"] = [float(v) for v in self.WHEEL_OFFSETS]
         doc["numerics"]["grid_points"] = n = int(self.GRID_POINTS) // int(self.BAYS)
         doc["cell"]["bays"] = int(self.BAYS)
+        if self.BAYS > 1:  # one parameter per bay of each list (the scenario's empty list: every one 1)
+            for key in ("bay_factors", "pad_factors", "ballast_factors", "loss_factors"):
+                doc["cell"][key] = [1.0] * int(self.BAYS)
         spacing = doc["sleeper"]["spacing_m"]
         doc["numerics"]["min_wavelength_m"] = max(doc["numerics"]["min_wavelength_m"], spacing / ((n - 1) // 2))
         return doc

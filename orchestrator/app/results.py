@@ -547,11 +547,13 @@ def _cell(parameters: dict[str, Any]):
     from railrough.components.cell import Cell
 
     key = "track.cell.{}".format
-    if int(parameters.get(key("bays"), 1)) <= 1 or "track.sleeper.spacing_m" not in parameters:
+    bays = int(parameters.get(key("bays"), 1))
+    if bays <= 1 or "track.sleeper.spacing_m" not in parameters:
         return None
-    return Cell.scattered(int(parameters[key("bays")]), float(parameters["track.sleeper.spacing_m"]),
-                          float(parameters[key("spacing_sd")]), float(parameters[key("pad_sd")]),
-                          int(parameters[key("seed")]))
+    lists = [[float(parameters[key(f"{name}[{j}]")]) for j in range(1, bays + 1) if key(f"{name}[{j}]") in parameters]
+             for name in ("bay_factors", "pad_factors", "ballast_factors", "loss_factors")]
+    return Cell.scattered(bays, float(parameters["track.sleeper.spacing_m"]), float(parameters[key("spacing_sd")]),
+                          float(parameters[key("pad_sd")]), int(parameters[key("seed")]), *lists)
 
 
 def _cell_variables(ds, parameters: dict[str, Any]) -> None:
@@ -565,7 +567,11 @@ def _cell_variables(ds, parameters: dict[str, Any]) -> None:
     define(ds, "bay_length", ("bay",), "m", "length of each bay of the cell (cell.spacing_sd about "
            "sleeper.spacing_m)")[:] = np.asarray(cell.bays_m)
     define(ds, "pad_factor", ("bay",), "1", "factor on the pad stiffness of the support at the start of each "
-           "bay (cell.pad_sd)")[:] = np.asarray(cell.pad_factors)
+           "bay (cell.pad_factors, cell.pad_sd)")[:] = np.asarray(cell.pad_factors)
+    define(ds, "ballast_factor", ("bay",), "1", "factor on the ballast stiffness under the support at the start "
+           "of each bay (0: a hanging sleeper)")[:] = np.asarray(cell.ballast_factors)
+    define(ds, "loss_factor", ("bay",), "1", "factor on the pad's and the ballast's loss factors of the support "
+           "at the start of each bay")[:] = np.asarray(cell.loss_factors)
 
 
 def write_results(directory: Path, log: RecordLog, constants: dict[str, np.ndarray], parameters: dict[str, Any],

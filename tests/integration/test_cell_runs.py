@@ -23,7 +23,7 @@ UNEQUAL = {"bays": 3, "spacing_sd": 0.08, "pad_sd": 0.15, "seed": 3}
 OFFSETS = [0.0, 1.37]
 
 
-def _scenario(path, profile, cell=None, tol=1e-7, offsets=(0.0,), passages=20000, **run_keys):
+def _scenario(path, profile, cell=None, tol=1e-7, offsets=(0.0,), passages=20000, **run_keys):  # noqa: PLR0913
     """A fast growth scenario on the small grid from the profile ``profile`` (one column of heights; None: a
     random profile 30 dB under the ISO 3095 limit, no file)."""
     if profile is None:
@@ -32,7 +32,8 @@ def _scenario(path, profile, cell=None, tol=1e-7, offsets=(0.0,), passages=20000
         np.savetxt(path.with_suffix(".csv"), profile)
         name = path.with_suffix(".csv").name
         initial = f'kind = "csv"\nfile = "{name}"'
-    cell_table = "[cell]\n" + "".join(f"{k} = {v!r}\n" for k, v in (cell or {}).items()) if cell else ""
+    cell_table = "[cell]\n" + "".join(f"{k} = {list(v) if isinstance(v, tuple) else v!r}\n"
+                                       for k, v in (cell or {}).items()) if cell else ""
     extra = "".join(f"{k} = {v!r}\n" for k, v in run_keys.items())
     path.write_text(f"""
 [numerics]
@@ -200,7 +201,8 @@ def test_build_fmus_for_a_cell_and_a_run_that_needs_other_bays(tmp_path, capsys)
     assert store["cell.bays"].start == "3" and store["numerics.grid_points"].start == "32"
     assert store["period"].causality == "calculatedParameter"
     track = {v.name for v in read_model_description(str(fmus / "TrackDynamics.fmu")).modelVariables}
-    assert {"force[1,96]", "cell.spacing_sd", "cell.seed"} <= track
+    assert {"force[1,96]", "cell.spacing_sd", "cell.seed", "cell.pad_factors[3]", "cell.ballast_factors[2]"} <= track
+    assert "cell.pad_factors[4]" not in track
     capsys.readouterr()
     scenario = tmp_path / "s.toml"
     scenario.write_text("[numerics]\ngrid_points = 32\nmin_wavelength_m = 0.04\n[cell]\nbays = 2\n")
@@ -210,3 +212,49 @@ def test_build_fmus_for_a_cell_and_a_run_that_needs_other_bays(tmp_path, capsys)
            "bay over 2 bays and 1 wheel" in said and "--bays 2" in said, said
     assert main(["build-fmus", "--out", str(tmp_path / "g"), "--bays", "0"]) == 1
     assert "--bays = 0: outside the allowed range [1, 200]" in capsys.readouterr().out
+
+
+#: Three bays given one by one: lengths 0.57, 0.648 and 0.582 m, a stiff and a soft pad, the second sleeper
+#: hanging, the third support twice as lossy.
+EXPLICIT = {"bays": 3, "bay_factors": [0.95, 1.08, 0.97], "pad_factors": [1.0, 1.6, 0.7],
+            "ballast_factors": [1.0, 0.0, 1.0], "loss_factors": [1.0, 1.0, 2.0]}
+
+
+@pytest.mark.slow
+def test_a_cell_given_bay_by_bay_with_a_hanging_sleeper_runs_as_that_cell(tmp_path):
+    from railrough.components.cell import Cell
+
+    start = _profile(3 * SMALL, seed=8)
+    scenario = _scenario(tmp_path / "s.toml", start, EXPLICIT, offsets=OFFSETS)
+    assert run(scenario, tmp_path / "o", backend="local", quiet=True, plots=False)["finished"]
+    mine, _ = _roughness(tmp_path / "o")
+    cell = Cell((0.57, 0.648, 0.582), (1.0, 1.6, 0.7), (1.0, 0.0, 1.0), (1.0, 1.0, 2.0))  # built here, by hand
+    params = load_parameters(scenario)
+    assert params.track_cell().bays_m == pytest.approx(cell.bays_m, rel=1e-14)
+    theirs = grow(params, WheelTrackInteraction(params, cell=cell), 20000, 2, initial=start)
+    change = mine[-1] - start
+    assert np.ptp(change) > 1e-3 * np.ptp(start)
+    assert np.max(np.abs(mine[-1] - theirs)) <= 1e-9 * np.ptp(change)
+    with xr.open_dataset(tmp_path / "o" / "results.nc") as ds:
+        np.testing.assert_array_equal(ds["ballast_factor"].values, [1.0, 0.0, 1.0])
+        np.testing.assert_array_equal(ds["loss_factor"].values, [1.0, 1.0, 2.0])
+    # the hanging sleeper changes the growth: the same cell on its ballast grows otherwise
+    on_ballast = Cell(cell.bays_m, cell.pad_factors, (), cell.loss_factors)
+    other = grow(params, WheelTrackInteraction(params, cell=on_ballast), 20000, 2, initial=start)
+    assert np.max(np.abs(other - theirs)) > 0.05 * np.ptp(change)
+
+
+def test_factors_per_bay_are_checked_with_the_cell(tmp_path):
+    start = _profile(SMALL)
+    cases = [
+        ({"bays": 3, "pad_factors": [1.0, 1.2]}, "cell.pad_factors: 2 values for cell.bays = 3; give one per bay"),
+        ({"ballast_factors": [1.0]}, "cell.ballast_factors = [1.0]: factors per bay need a cell of several bays"),
+        ({"bays": 2, "ballast_factors": [1.0, -1.0]},
+         "cell.ballast_factors[1] = -1.0: outside the allowed range [0, 100]"),
+        ({"bays": 2, "bay_factors": [0.2, 1.8]}, "bays_m[0] = 0.12"),  # 0.12 m: under the bays' 0.2 m
+    ]
+    for cell, message in cases:
+        with pytest.raises(ScenarioError) as err:
+            load_scenario(_scenario(tmp_path / "bad.toml", start if cell.get("bays", 1) == 1 else
+                                    _profile(SMALL * cell["bays"]), cell))
+        assert any(message in p for p in err.value.problems), (message, err.value.problems)
