@@ -274,7 +274,7 @@ MUTANTS = (
            "c.pad_factors, c.ballast_factors, c.loss_factors)", "c.ballast_factors, c.pad_factors, c.loss_factors)",
            ("tests/integration/test_cell_runs.py",)),
     Mutant("the cell's scatter ignores its seed", "components/parameters.py",
-           "c.spacing_sd, c.pad_sd, c.seed)", "c.spacing_sd, c.pad_sd, 0)", ("tests/integration/test_cell_runs.py",)),
+           "c.pad_sd, c.seed, c.bay_factors,", "c.pad_sd, 0, c.bay_factors,", ("tests/integration/test_cell_runs.py",)),
 )
 
 
