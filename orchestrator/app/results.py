@@ -376,7 +376,7 @@ def write_plots(directory: Path, log: RecordLog, constants: dict[str, np.ndarray
     for k in shown:
         row = log.rows(k, k + 1)
         ax.plot(coords["x"], log.field(row, "roughness")[0] * 1e6, label=f"{row[0, 0]:.0f}")
-    ax.set_xlabel("position x in the sleeper bay (m)")
+    ax.set_xlabel(_x_label(settings or {}))
     ax.set_ylabel("roughness (µm), mean removed")
     ax.set_title("Rail profile after blocks of passages")
     ax.legend(title="passages")
@@ -402,6 +402,12 @@ def write_plots(directory: Path, log: RecordLog, constants: dict[str, np.ndarray
         _legend(a2)
         paths.append(save_png(fig, Path(directory) / "spectra.png"))
     return paths
+
+
+def _x_label(settings: dict[str, Any]) -> str:
+    """The profile's axis: the sleeper bay, or the cell of several bays (the structure's ``bays``)."""
+    bays = int((settings.get("structure") or {}).get("bays", 1))
+    return "position x in the sleeper bay (m)" if bays == 1 else f"position x in the cell of {bays} bays (m)"
 
 
 def _rms_history(log: RecordLog) -> tuple[np.ndarray, np.ndarray]:
@@ -476,7 +482,7 @@ def report_figure(log: RecordLog, constants: dict[str, np.ndarray], settings: di
     a_profile.plot(coords["x"], log.field(last, "roughness")[0] * 1e6, color="k",
                    label=f"after {passages:,.0f} passages")
     a_profile.set_xlim(coords["x"][0], coords["x"][-1] + (coords["x"][1] - coords["x"][0]))
-    a_profile.set_xlabel("position x in the sleeper bay (m)")
+    a_profile.set_xlabel(_x_label(settings))
     a_profile.set_ylabel("roughness (µm), mean removed")
     a_profile.set_title("(a) Rail profile")
     a_profile.legend()
