@@ -1,7 +1,7 @@
 """The railrough FMUs by name, with their structure fixed at build time.
 
-:func:`slave_class` makes the concrete slave class of an FMU for a grid size
-and number of wheels; the FMU build writes a script defining the same class,
+:func:`slave_class` makes the concrete slave class of an FMU for a grid size,
+number of wheels and bays of the period; the FMU build writes a script defining the same class,
 and the orchestrator's in-process ("local") backend loads this function by
 name to run the same classes without FMI binaries.
 """

@@ -19,7 +19,7 @@ The grid size, the bays of the period and the wheels are structural: the FMUs' v
 def register(sub) -> None:
     p = sub.add_parser("build-fmus", help="build the RoughnessStore, TrackDynamics, ContactWear and "
                        "VehicleCreepage FMUs",
-                       description="Build the FMUs (pythonfmu) with a fixed grid size and number of wheels "
+                       description="Build the FMUs (pythonfmu) with a fixed grid size, number of wheels and bays "
                        "(structural) and complete their model descriptions (units, initial unknowns, the "
                        "railrough version).",
                        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
