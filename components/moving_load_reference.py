@@ -244,7 +244,7 @@ def bisect_panels(integrate, lo, hi, kind, ncheck: int, cross: np.ndarray, tol: 
             sl = slice(i, i + rows)
             err[sl] = np.abs((left[sl, :ncheck] + right[sl, :ncheck]) - whole[sl, :ncheck])
             l1 += np.abs(left[sl]).sum(axis=0) + np.abs(right[sl]).sum(axis=0)
-        del whole
+        whole = None  # freed before the next level's is made
         l1 += l1_accepted
         scale = np.maximum(l1[:ncheck], floor * l1[ncheck:].max())
         scale[cross] = np.maximum(scale[cross], 1e-3 * l1[ncheck:].max())
