@@ -27,6 +27,9 @@ def test_fmu_parameters_carry_the_table_s_units_descriptions_and_defaults(fmu_di
     for key in keys:
         d = table.by_key(key)
         names = [n for n in params if n == d.fmi or n.startswith(d.fmi + "[")]
+        if d.kind == "reals" and d.empty:  # one per bay: none on one bay (three: tests/integration/test_cell_runs.py)
+            assert not names, (fmu, key)
+            continue
         assert names, (fmu, key)
         for name in names:
             v = params[name]

@@ -200,9 +200,11 @@ def test_build_fmus_for_a_cell_and_a_run_that_needs_other_bays(tmp_path, capsys)
     assert "roughness[96]" in store and "roughness[97]" not in store
     assert store["cell.bays"].start == "3" and store["numerics.grid_points"].start == "32"
     assert store["period"].causality == "calculatedParameter"
-    track = {v.name for v in read_model_description(str(fmus / "TrackDynamics.fmu")).modelVariables}
-    assert {"force[1,96]", "cell.spacing_sd", "cell.seed", "cell.pad_factors[3]", "cell.ballast_factors[2]"} <= track
+    track = {v.name: v for v in read_model_description(str(fmus / "TrackDynamics.fmu")).modelVariables}
+    assert {"force[1,96]", "cell.spacing_sd", "cell.seed", "cell.pad_factors[3]", "cell.ballast_factors[2]"} <= set(track)
     assert "cell.pad_factors[4]" not in track
+    hanging = track["cell.ballast_factors[2]"]
+    assert float(hanging.start) == 1.0 and hanging.description.endswith("; bay 2") and "hanging" in hanging.description
     capsys.readouterr()
     scenario = tmp_path / "s.toml"
     scenario.write_text("[numerics]\ngrid_points = 32\nmin_wavelength_m = 0.04\n[cell]\nbays = 2\n")

@@ -336,7 +336,8 @@ def test_results_record_every_parameter_as_the_scenario_sets_it(tmp_path, small_
     assert attrs["store.initial.seed"] == 3 and attrs["store.initial.kind"] == "random"
     assert attrs["vehicle.vehicle.creepage_long[1]"] == table.by_key("contact.creepage_long").default
     assert attrs["vehicle.vehicle.speed_m_s"] == 40.0 and attrs["track.cache.directory"] == ""
-    assert len(flatten(table.default_document())) == len(table.PHYSICS)
+    per_bay = [d for d in table.PHYSICS if d.kind == "reals" and d.empty]  # empty on the paper's single bay
+    assert len(per_bay) == 4 and len(flatten(table.default_document())) == len(table.PHYSICS) - len(per_bay)
 
 
 def test_passages_count_vehicles_and_wheel_passages_count_their_wheels(tmp_path, small_scenario):
