@@ -411,14 +411,14 @@ def physics_warnings(physics: Mapping[str, Any], run: Mapping[str, Any]) -> list
                    "(rail on its smeared supports): the response to moving loads rises steeply there and the "
                    "harmonic balance of a linear contact may not hold; lower the speed or stiffen the supports")
     found = saturation_warning(physics, physics["contact"]["creepage_long"])
-    return out + cell_cost_warnings(physics) + ([found] if found else [])
+    return out + cell_cost_warnings(physics, run) + ([found] if found else [])
 
 
 #: A cell's moving loads estimated to take longer [s] or more memory [bytes] are said before the run.
 CELL_SECONDS_SAID, CELL_MEMORY_SAID = 120.0, 2.0 * 2**30
 
 
-def cell_cost_warnings(physics: Mapping[str, Any]) -> list[str]:
+def cell_cost_warnings(physics: Mapping[str, Any], run: Mapping[str, Any] | None = None) -> list[str]:
     """What a cell of several bays will cost to set up (:func:`.cell_cost.cell_cost`), when it is long or large,
     with the shortest wavelength that brings it within about two minutes."""
     from .cell_cost import cell_cost
@@ -438,11 +438,13 @@ def cell_cost_warnings(physics: Mapping[str, Any]) -> list[str]:
         return []
     longer = next((w for w in (0.01, 0.015, 0.02, 0.03, 0.04, 0.05, 0.07, 0.1) if w > lam
                    and cost(w).seconds <= CELL_SECONDS_SAID and cost(w).memory <= CELL_MEMORY_SAID), None)
+    kept = ", then from run.operator_cache" if (run or {}).get("operator_cache") else (
+        "; run.operator_cache keeps them across runs")
     hint = (f"; numerics.min_wavelength_m = {longer:g} takes about {_duration(cost(longer).seconds)} and "
             f"{cost(longer).memory / 2**30:.1f} GiB" if longer else "; fewer bays or wheels cost less")
     return [f"cell.bays = {bays} with harmonics down to numerics.min_wavelength_m = {lam:g} m: the moving loads of "
             f"the cell take about {_duration(found.seconds)} and {found.memory / 2**30:.1f} GiB to compute on two "
-            f"cores (an estimate, within a factor of 2.5; once per speed, then from run.operator_cache){hint}"]
+            f"cores (an estimate, within a factor of 2.5; once per speed and run{kept}){hint}"]
 
 
 def _duration(seconds: float) -> str:
