@@ -3,7 +3,9 @@
 A cell of equal bays is the single bay repeated, so its run must give the single bay's profile twice (the
 cell's moving loads come from another quadrature, :mod:`railrough.components.cell_moving_load`); a cell of
 unequal bays and pads runs through the FMUs as the in-process growth loop of the studies does through the
-components (:func:`railrough.orchestrator.app.studies._loop.grow`), and libcosim runs its exported SSP.
+components (:func:`railrough.orchestrator.app.studies._loop.grow`), a cell given bay by bay (a hanging sleeper)
+as the same cell built by hand, and libcosim runs its exported SSP.  The scenario check, the cost said before a
+run, the bands a cell fills and the FMUs built for a cell are tested here too.
 """
 
 import numpy as np
@@ -23,7 +25,7 @@ UNEQUAL = {"bays": 3, "spacing_sd": 0.08, "pad_sd": 0.15, "seed": 3}
 OFFSETS = [0.0, 1.37]
 
 
-def _scenario(path, profile, cell=None, tol=1e-7, offsets=(0.0,), passages=20000, **run_keys):  # noqa: PLR0913
+def _scenario(path, profile, cell=None, tol=1e-7, offsets=(0.0,), passages=20000, **run_keys):
     """A fast growth scenario on the small grid from the profile ``profile`` (one column of heights; None: a
     random profile 30 dB under the ISO 3095 limit, no file)."""
     if profile is None:
@@ -32,8 +34,7 @@ def _scenario(path, profile, cell=None, tol=1e-7, offsets=(0.0,), passages=20000
         np.savetxt(path.with_suffix(".csv"), profile)
         name = path.with_suffix(".csv").name
         initial = f'kind = "csv"\nfile = "{name}"'
-    cell_table = "[cell]\n" + "".join(f"{k} = {list(v) if isinstance(v, tuple) else v!r}\n"
-                                       for k, v in (cell or {}).items()) if cell else ""
+    cell_table = "[cell]\n" + "".join(f"{k} = {v!r}\n" for k, v in cell.items()) if cell else ""
     extra = "".join(f"{k} = {v!r}\n" for k, v in run_keys.items())
     path.write_text(f"""
 [numerics]
