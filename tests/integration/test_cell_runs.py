@@ -86,26 +86,34 @@ def test_a_cell_of_equal_bays_runs_the_single_bay_twice(tmp_path):
     assert differences[1e-9] < 0.2 * differences[1e-7]
 
 
-@pytest.mark.slow
-def test_an_unequal_cell_runs_as_the_in_process_growth_loop(tmp_path):
-    start = _profile(3 * SMALL, seed=5)
-    scenario = _scenario(tmp_path / "s.toml", start, UNEQUAL, offsets=OFFSETS)
+def _run_and_loop(tmp_path, start, keys, cell=None):
+    """The run of a 3-bay scenario with the [cell] ``keys`` from ``start`` (two wheels, in-process FMUs), and the
+    growth loop on the same components with ``cell`` (default the scenario's): the two final profiles, the
+    run's ``x``, the change of the run and its parameters."""
+    scenario = _scenario(tmp_path / "s.toml", start, keys, offsets=OFFSETS)
     assert run(scenario, tmp_path / "o", backend="local", quiet=True, plots=False)["finished"]
     mine, x = _roughness(tmp_path / "o")
     params = load_parameters(scenario)
+    theirs = grow(params, WheelTrackInteraction(params, cell=cell), 20000, 2, initial=start)
+    change = mine[-1] - start
+    assert np.ptp(change) > 1e-3 * np.ptp(start)
+    return mine[-1], theirs, x, change, params
+
+
+@pytest.mark.slow
+def test_an_unequal_cell_runs_as_the_in_process_growth_loop(tmp_path):
+    start = _profile(3 * SMALL, seed=5)
+    mine, theirs, x, change, params = _run_and_loop(tmp_path, start, UNEQUAL)
     cell = params.track_cell()
     assert cell.bays == 3 and len(set(np.round(cell.bays_m, 9))) == 3 and len(set(cell.pad_factors)) == 3
     assert x[1] == pytest.approx(cell.length / (3 * SMALL))
+    assert np.max(np.abs(mine - theirs)) <= 1e-9 * np.ptp(change)
     with xr.open_dataset(tmp_path / "o" / "results.nc") as ds:  # the cell the track ran on, as drawn
         np.testing.assert_array_equal(ds["bay_length"].values, cell.bays_m)
         np.testing.assert_array_equal(ds["pad_factor"].values, cell.pad_factors)
         np.testing.assert_allclose(ds["support_x"].values, np.cumsum((0.0,) + cell.bays_m[:-1]), rtol=1e-15)
         for name in ("bay_length", "pad_factor", "support_x", "x"):
             assert ds[name].attrs["units"] and ds[name].attrs["long_name"], name
-    theirs = grow(params, WheelTrackInteraction(params), 20000, 2, initial=start)
-    change = mine[-1] - start
-    assert np.ptp(change) > 1e-3 * np.ptp(start)
-    assert np.max(np.abs(mine[-1] - theirs)) <= 1e-9 * np.ptp(change)
 
 
 def test_the_scenario_draws_its_cell_from_its_seed_about_the_sleeper_spacing():
@@ -228,16 +236,10 @@ def test_a_cell_given_bay_by_bay_with_a_hanging_sleeper_runs_as_that_cell(tmp_pa
     from railrough.components.cell import Cell
 
     start = _profile(3 * SMALL, seed=8)
-    scenario = _scenario(tmp_path / "s.toml", start, EXPLICIT, offsets=OFFSETS)
-    assert run(scenario, tmp_path / "o", backend="local", quiet=True, plots=False)["finished"]
-    mine, _ = _roughness(tmp_path / "o")
     cell = Cell((0.57, 0.648, 0.582), (1.0, 1.6, 0.7), (1.0, 0.0, 1.0), (1.0, 1.0, 2.0))  # built here, by hand
-    params = load_parameters(scenario)
+    mine, theirs, _, change, params = _run_and_loop(tmp_path, start, EXPLICIT, cell)
     assert params.track_cell().bays_m == pytest.approx(cell.bays_m, rel=1e-14)
-    theirs = grow(params, WheelTrackInteraction(params, cell=cell), 20000, 2, initial=start)
-    change = mine[-1] - start
-    assert np.ptp(change) > 1e-3 * np.ptp(start)
-    assert np.max(np.abs(mine[-1] - theirs)) <= 1e-9 * np.ptp(change)
+    assert np.max(np.abs(mine - theirs)) <= 1e-9 * np.ptp(change)
     with xr.open_dataset(tmp_path / "o" / "results.nc") as ds:
         np.testing.assert_array_equal(ds["ballast_factor"].values, [1.0, 0.0, 1.0])
         np.testing.assert_array_equal(ds["loss_factor"].values, [1.0, 1.0, 2.0])
