@@ -180,3 +180,44 @@ def test_the_scatter_study_takes_a_scenarios_settings_with_a_run_table(tmp_path)
     r = ss.compute(tmp_path / "soft", soft, **kwargs)
     table1 = ss.compute(tmp_path / "t1", load_parameters().replace(**small), **kwargs)
     assert r["reference"]["rms"] < 0.9 * table1["reference"]["rms"]
+
+
+@pytest.fixture(scope="module")
+def hanging(tmp_path_factory):
+    from railrough.components.parameters import load_parameters
+    from railrough.orchestrator.app.studies import hanging_sleeper as hs
+
+    params = load_parameters(overrides={"numerics.grid_points": 64, "numerics.min_wavelength_m": 0.6 / 15})
+    out = tmp_path_factory.mktemp("hanging")
+    kwargs = {"bays": 3, "min_wavelength_m": 0.6 / 15, "passages": 20_000, "blocks": 2}
+    return hs, params, kwargs, hs.compute(out, params, **kwargs), out
+
+
+def test_a_hanging_sleeper_raises_the_force_and_the_growth_in_its_bays(hanging):
+    hs, params, kwargs, r, _ = hanging
+    on, voided, hung = (r["cases"][c] for c in ("on ballast", "voided", "hanging"))
+    # bay 1 starts at the varied support: its force and its roughness grow with the void
+    assert on["force_ptp"][0] < voided["force_ptp"][0] < hung["force_ptp"][0]
+    assert hung["force_ptp"][0] > 1.5 * on["force_ptp"][0] and hung["force_ptp"][0] > 1.2 * hung["force_ptp"][1:].max()
+    assert np.argmax(hung["rms_bay"]) == 0 and hung["rms_bay"][0] > 2 * on["rms_bay"][0]
+    # on ballast it is the single bay repeated: against the single bay's own operator and loop
+    from railrough.components.interaction import WheelTrackInteraction
+    from railrough.orchestrator.app.studies import _loop
+
+    p = params.replace(**{"operation.speed_m_s": hs.SPEED_M_S, "numerics.min_wavelength_m": kwargs["min_wavelength_m"]})
+    bay = WheelTrackInteraction(p)
+    single = _loop.grow(p, bay, kwargs["passages"], kwargs["blocks"])
+    np.testing.assert_allclose(on["rms_bay"], np.sqrt(np.mean(single**2)), rtol=1e-6)
+    np.testing.assert_allclose(on["force_ptp"], np.ptp(bay.solve(np.zeros(bay.N)).force), rtol=1e-6)
+
+
+def test_the_hanging_sleeper_files_hold_the_runs(hanging, tmp_path):
+    hs, params, kwargs, r, out = hanging
+    paths = hs.make(out, params, **kwargs)  # the operators from the fixture's cache
+    assert [p.name for p in paths] == ["hanging_sleeper_bays.csv", "hanging_sleeper_bands.csv", "hanging_sleeper.png"]
+    rows = np.loadtxt(paths[0], delimiter=",", comments="#", skiprows=1)
+    for i, case in enumerate(hs.CASES):
+        mine = rows[rows[:, 0] == i]
+        np.testing.assert_array_equal(mine[:, 1], [1, 2, 3])
+        np.testing.assert_allclose(mine[:, 2], r["cases"][case]["force_ptp"], rtol=1e-8)  # 9 digits
+        np.testing.assert_allclose(mine[:, 3], r["cases"][case]["rms_bay"] * 1e6, rtol=1e-8)

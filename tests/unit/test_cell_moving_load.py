@@ -106,6 +106,25 @@ def test_point_and_transfer_receptances_of_an_unequal_cell_agree_with_the_lattic
         assert abs(got - R(a, b)) < 5e-3 * abs(R(a, b)), (a, b)
 
 
+#: The second sleeper hangs (ballast factor 0): a support whose stiffness vanishes as the frequency does.
+HANGING = Cell((0.55, 0.62, 0.58), (), (1.0, 0.0, 1.0))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("f_hz", [50.0, 1069.0])
+def test_receptances_over_a_hanging_sleeper_agree_with_the_lattice(model, f_hz):
+    """Beside the hanging sleeper (at 0.55 m; 2 cm on, off the support's kink that 12 harmonics resolve slowly)
+    and from there to mid-bay: sum_n alpha_n at 0.05 m/s against the support reactions solved directly, within
+    0.5 %; there the rail is more compliant than beside the others at 50 Hz."""
+    omega = 2 * np.pi * f_hz
+    R = _lattice(model, HANGING, omega, cells=40)
+    for a, b in ((0.57, 0.57), (0.57, 0.86)):
+        got = cm.alpha(model, HANGING, 0.05, omega, a, b, 12, tol=1e-9).sum()
+        assert abs(got - R(a, b)) < 5e-3 * abs(R(a, b)), (a, b)
+    if f_hz == 50.0:
+        assert abs(R(0.57, 0.57)) > 1.3 * abs(R(0.02, 0.02))
+
+
 SMALL = {"numerics.grid_points": 64, "numerics.min_wavelength_m": 0.06,  # 10 harmonics per bay
          "numerics.quadrature_tol": 1e-10}  # both quadratures well within the 1e-8 compared
 
