@@ -8,7 +8,8 @@ rail: one wheel at 40 m/s, 100,000 passages in blocks of 10,000, Carter, wavelen
 (3 cm; about 11 s for each cell's moving loads, ``docs/track.md``).
 
 It compares, with the track on its ballast, the contact force on the smooth rail (its peak-to-peak over each bay),
-the roughness rms over each bay after the passages, and the one-third-octave band levels over the cell.  Files:
+the roughness rms over each bay after the passages, and the one-third-octave band levels over the cell (NaN on
+ballast where the bay holds no harmonic: the single bay's bands).  Files:
 ``hanging_sleeper_bays.csv`` (``case, bay, force_ptp_N, rms_um``; bay 1 starts at the varied support, case 0 on
 ballast, 1 voided, 2 hanging), ``hanging_sleeper_bands.csv`` (``case, wavelength_cm, level_dB``) and
 ``hanging_sleeper.png``; the command prints the figures.  The operators are kept in the study folder's cache.
@@ -65,9 +66,14 @@ def compute(out_dir: Path, params, bays: int = BAYS, min_wavelength_m: float = M
         force = sim.solve(np.zeros(sim.N)).force[0]
         r = loop.grow(p, sim, passages, blocks)
         b = band_levels(r, bays * L)
+        level = b.level_dB
+        if ballast == 1.0:  # equal bays: only the bay's harmonics, the others round-off (NaN, as on one bay)
+            own = band_levels(r[: r.size // bays], L)
+            by_name = dict(zip(np.round(own.nominal_wavelength_cm, 6), own.level_dB))
+            level = np.array([by_name.get(round(c, 6), np.nan) for c in b.nominal_wavelength_cm])
         out[case] = {"force_ptp": np.ptp(_per_bay(force, bays), axis=1),
                      "rms_bay": np.sqrt(np.mean(_per_bay(r, bays) ** 2, axis=1)), "rms": rms(r),
-                     "cm": b.nominal_wavelength_cm, "level": b.level_dB}
+                     "cm": b.nominal_wavelength_cm, "level": level}
     return {"cases": out, "bays": bays, "min_wavelength_m": min_wavelength_m}
 
 
@@ -110,7 +116,8 @@ def make(out_dir: Path, params, settings: dict[str, Any] | None = None, **kwargs
     png = save_png(fig, out / "hanging_sleeper.png")
     ref = cases["on ballast"]
     for case, v in cases.items():
-        levels = ", ".join(f"{c:g} cm {_at(v['cm'], v['level'], c):+.1f}" for c in REPORTED_CM)
+        levels = ", ".join(f"{c:g} cm " + (f"{x:+.1f}" if np.isfinite(x := _at(v["cm"], v["level"], c)) else "none")
+                           for c in REPORTED_CM)
         print(f"{case}: force peak-to-peak {v['force_ptp'][0]:.0f} N in bay 1, {np.median(v['force_ptp'][1:]):.0f} N "
               f"(median) in the others; rms x{v['rms'] / ref['rms']:.2f} of on ballast, bay 1 {v['rms_bay'][0] * 1e6:.3f}"
               f" um, bay {n} {v['rms_bay'][-1] * 1e6:.3f} um, the others {np.median(v['rms_bay'][1:-1]) * 1e6:.3f} um "
