@@ -3,7 +3,9 @@
 Input ``wear[i]`` (rail wear depth per passage, m); outputs ``roughness[i]``
 (m), ``rms`` (m), ``passages``, one-third-octave ``band_level[b]`` (dB re 1 um)
 and harmonic ``spectrum_level[n]`` (dB re 1 um).  A step of ``h`` passages
-applies :func:`railrough.components.roughness.integrate_block`.
+applies :func:`railrough.components.roughness.integrate_block`.  The profile's
+period is ``cell.bays`` (structural) times ``sleeper.spacing_m``: one bay, or a
+cell of several (the calculated parameter ``period``, m).
 
 The bands are named by their EN 15610 nominal wavelength: the calculated
 parameter ``band_wavelength[b]`` (m) and every band variable's description
