@@ -4,7 +4,8 @@ A block of passages: the contact forces of the current profile (the interaction 
 at its rail position (:func:`railrough.components.contact.wear.passage_wear`), summed, then the profile
 lowered by the block's wear (:func:`railrough.components.roughness.integrate_block`): the order of the
 co-simulation's components (track, contact, store).  A study changes one step (``place``) or the operator's
-period (a cell of several bays) and nothing else.
+period (a cell of several bays) and nothing else.  Beside it, what the studies of cells share: the parameter
+set of one wheel (:func:`one_wheel`) and the band levels over a cell (:func:`cell_levels`, :func:`band_at`).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["grow"]
+__all__ = ["grow", "one_wheel", "cell_levels", "band_at"]
 
 
 def grow(params, interaction, passages: float, blocks: int, place: Callable[[int, np.ndarray], np.ndarray] | None = None,
@@ -47,3 +48,29 @@ def grow(params, interaction, passages: float, blocks: int, place: Callable[[int
             wear += place(w, own) if place is not None else own
         r = integrate_block(r, wear, passages / blocks)
     return r
+
+
+def one_wheel(params, speed: float, min_wavelength_m: float):
+    """The parameter set of a study's runs: one wheel at ``speed`` [m/s], harmonics down to ``min_wavelength_m``."""
+    return params.replace(**{"operation.speed_m_s": speed, "numerics.min_wavelength_m": min_wavelength_m,
+                             "operation.wheel_offsets_m": [0.0]})
+
+
+def cell_levels(profile: np.ndarray, bays: int, spacing: float, equal: bool):
+    """The one-third-octave bands over a cell of ``bays`` bays of mean ``spacing`` [m]: their nominal wavelengths
+    [cm] and levels [dB].  For ``equal`` bays (the single bay repeated) only the bay's harmonics hold roughness:
+    each band takes the bay's own level, NaN where the bay has no harmonic (the others' round-off is no level)."""
+    from railrough.components.roughness import band_levels
+
+    b = band_levels(profile, bays * spacing)
+    if not equal:
+        return b.nominal_wavelength_cm, b.level_dB
+    own = band_levels(profile[: profile.size // bays], spacing)
+    by_name = dict(zip(np.round(own.nominal_wavelength_cm, 6), own.level_dB))
+    return b.nominal_wavelength_cm, np.array([by_name.get(round(c, 6), np.nan) for c in b.nominal_wavelength_cm])
+
+
+def band_at(cm: np.ndarray, values: np.ndarray, wanted: float) -> float:
+    """The value of the band of nominal wavelength ``wanted`` [cm], NaN if there is none."""
+    hit = np.flatnonzero(np.isclose(cm, wanted))
+    return float(values[hit[0]]) if hit.size else float("nan")

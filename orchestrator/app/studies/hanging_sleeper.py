@@ -54,10 +54,9 @@ def compute(out_dir: Path, params, bays: int = BAYS, min_wavelength_m: float = M
             passages: float = PASSAGES, blocks: int = BLOCKS) -> dict[str, Any]:
     from railrough.components.interaction import WheelTrackInteraction
     from railrough.components.operator_cache import OperatorCache
-    from railrough.components.roughness import band_levels, rms
+    from railrough.components.roughness import rms
 
-    p = params.replace(**{"operation.speed_m_s": SPEED_M_S, "numerics.min_wavelength_m": min_wavelength_m,
-                          "operation.wheel_offsets_m": [0.0]})
+    p = loop.one_wheel(params, SPEED_M_S, min_wavelength_m)
     cache = OperatorCache(Path(out_dir) / "hanging_sleeper_runs" / "operators")
     L = p.sleeper.spacing_m
     out = {}
@@ -65,21 +64,11 @@ def compute(out_dir: Path, params, bays: int = BAYS, min_wavelength_m: float = M
         sim = WheelTrackInteraction(p, cell=cell_for(ballast, bays, L), cache=cache)
         force = sim.solve(np.zeros(sim.N)).force[0]
         r = loop.grow(p, sim, passages, blocks)
-        b = band_levels(r, bays * L)
-        level = b.level_dB
-        if ballast == 1.0:  # equal bays: only the bay's harmonics, the others round-off (NaN, as on one bay)
-            own = band_levels(r[: r.size // bays], L)
-            by_name = dict(zip(np.round(own.nominal_wavelength_cm, 6), own.level_dB))
-            level = np.array([by_name.get(round(c, 6), np.nan) for c in b.nominal_wavelength_cm])
+        cm, level = loop.cell_levels(r, bays, L, equal=ballast == 1.0)
         out[case] = {"force_ptp": np.ptp(_per_bay(force, bays), axis=1),
                      "rms_bay": np.sqrt(np.mean(_per_bay(r, bays) ** 2, axis=1)), "rms": rms(r),
-                     "cm": b.nominal_wavelength_cm, "level": level}
+                     "cm": cm, "level": level}
     return {"cases": out, "bays": bays, "min_wavelength_m": min_wavelength_m}
-
-
-def _at(cm: np.ndarray, values: np.ndarray, wanted: float) -> float:
-    hit = np.flatnonzero(np.isclose(cm, wanted))
-    return float(values[hit[0]]) if hit.size else float("nan")
 
 
 #: The bands printed: the cell's period and half of it, two bands longer than a bay, the sleeper-passing
@@ -116,8 +105,8 @@ def make(out_dir: Path, params, settings: dict[str, Any] | None = None, **kwargs
     png = save_png(fig, out / "hanging_sleeper.png")
     ref = cases["on ballast"]
     for case, v in cases.items():
-        levels = ", ".join(f"{c:g} cm " + (f"{x:+.1f}" if np.isfinite(x := _at(v["cm"], v["level"], c)) else "none")
-                           for c in REPORTED_CM)
+        at = [loop.band_at(v["cm"], v["level"], c) for c in REPORTED_CM]
+        levels = ", ".join(f"{c:g} cm " + (f"{x:+.1f}" if np.isfinite(x) else "none") for c, x in zip(REPORTED_CM, at))
         print(f"{case}: force peak-to-peak {v['force_ptp'][0]:.0f} N in bay 1, {np.median(v['force_ptp'][1:]):.0f} N "
               f"(median) in the others; rms x{v['rms'] / ref['rms']:.2f} of on ballast, bay 1 {v['rms_bay'][0] * 1e6:.3f}"
               f" um, bay {n} {v['rms_bay'][-1] * 1e6:.3f} um, the others {np.median(v['rms_bay'][1:-1]) * 1e6:.3f} um "

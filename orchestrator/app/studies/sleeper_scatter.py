@@ -67,10 +67,9 @@ def compute(out_dir: Path, params, spacing=SPACING_SCATTER,
             pads=PAD_SCATTER, seeds=SEEDS, bays: int = BAYS, min_wavelength_m: float = MIN_WAVELENGTH_M,
             passages: float = PASSAGES, blocks: int = BLOCKS) -> dict[str, Any]:
     from railrough.components.operator_cache import OperatorCache
-    from railrough.components.roughness import band_levels, rms
+    from railrough.components.roughness import rms
 
-    p = params.replace(**{"operation.speed_m_s": SPEED_M_S, "numerics.min_wavelength_m": min_wavelength_m,
-                          "operation.wheel_offsets_m": [0.0]})
+    p = loop.one_wheel(params, SPEED_M_S, min_wavelength_m)
     cache = OperatorCache(Path(out_dir) / "sleeper_scatter_runs" / "operators")
     L = p.sleeper.spacing_m
     runs = {}
@@ -79,13 +78,8 @@ def compute(out_dir: Path, params, spacing=SPACING_SCATTER,
     for kind, s, seed in cases:
         cell = cell_for(kind, s, seed, L, bays)
         r = grow_on(p, cell, cache, bays, passages, blocks)
-        b = band_levels(r, bays * L)
-        level = b.level_dB
-        if cell is None:  # the single bay repeated: its own bands, none where the bay has no harmonic
-            own = band_levels(r[: r.size // bays], L)
-            by_name = dict(zip(np.round(own.nominal_wavelength_cm, 6), own.level_dB))
-            level = np.array([by_name.get(round(c, 6), np.nan) for c in b.nominal_wavelength_cm])
-        runs[(kind, s, seed)] = {"cm": b.nominal_wavelength_cm, "level": level, "rms": rms(r)}
+        cm, level = loop.cell_levels(r, bays, L, equal=cell is None)
+        runs[(kind, s, seed)] = {"cm": cm, "level": level, "rms": rms(r)}
     reference = runs[("spacing", 0.0, seeds[0])]
     summary = []
     for kind, values in (("spacing", [s for s in spacing if s]), ("pad", list(pads))):
@@ -98,11 +92,6 @@ def compute(out_dir: Path, params, spacing=SPACING_SCATTER,
                             "level_dB": 10.0 * np.log10(power),
                             "rms_ratio": np.mean([m["rms"] for m in members]) / reference["rms"]})
     return {"runs": runs, "reference": reference, "summary": summary, "min_wavelength_m": min_wavelength_m}
-
-
-def _at(cm: np.ndarray, values: np.ndarray, wanted: float) -> float:
-    hit = np.flatnonzero(np.isclose(cm, wanted))
-    return float(values[hit[0]]) if hit.size else float("nan")
 
 
 def make(out_dir: Path, params, settings: dict[str, Any] | None = None, **kwargs) -> list[Path]:
@@ -119,7 +108,7 @@ def make(out_dir: Path, params, settings: dict[str, Any] | None = None, **kwargs
     table = []
     for s in r["summary"]:
         table.append([kinds[s["kind"]], s["scatter"], s["rms_ratio"]]
-                     + [_at(s["cm"], s["mean_dB"], c) for c in REPORTED_CM])
+                     + [loop.band_at(s["cm"], s["mean_dB"], c) for c in REPORTED_CM])
     csv = save_csv(out / "sleeper_scatter.csv", "kind,scatter,rms_ratio," + ",".join(f"dL_{c:g}cm_dB" for c in REPORTED_CM)
                    + "  # kind: 0 spacing, 1 pad; level differences from the equal cell, mean over the seeds",
                    np.array(table))
@@ -138,15 +127,15 @@ def make(out_dir: Path, params, settings: dict[str, Any] | None = None, **kwargs
     axes[0].set_ylabel("band level re 1 µm (dB)")
     png = save_png(fig, out / "sleeper_scatter.png")
     print(f"equal cell: rms {ref['rms'] * 1e6:.3f} µm; band levels "
-          + ", ".join(f"{c:g} cm {_at(ref['cm'], ref['level'], c):+.1f}" for c in REPORTED_CM) + " dB")
+          + ", ".join(f"{c:g} cm {loop.band_at(ref['cm'], ref['level'], c):+.1f}" for c in REPORTED_CM) + " dB")
     for s in r["summary"]:
         parts = []
         for c in REPORTED_CM:
-            if np.isfinite(_at(ref["cm"], ref["level"], c)):
-                parts.append(f"{c:g} cm {_at(s['cm'], s['mean_dB'], c):+.1f} [{_at(s['cm'], s['min_dB'], c):+.1f}, "
-                             f"{_at(s['cm'], s['max_dB'], c):+.1f}]")
+            if np.isfinite(loop.band_at(ref["cm"], ref["level"], c)):
+                mean, low, high = (loop.band_at(s["cm"], s[k], c) for k in ("mean_dB", "min_dB", "max_dB"))
+                parts.append(f"{c:g} cm {mean:+.1f} [{low:+.1f}, {high:+.1f}]")
             else:
-                parts.append(f"{c:g} cm at {_at(s['cm'], s['level_dB'], c):+.1f} dB (none on equal bays)")
+                parts.append(f"{c:g} cm at {loop.band_at(s['cm'], s['level_dB'], c):+.1f} dB (none on equal bays)")
         print(f"{s['scatter']:.0%} {s['kind']} scatter: rms x{s['rms_ratio']:.3f}; band level change (mean [min, max] "
               f"over the seeds, dB): " + ", ".join(parts))
     return [bands, csv, png]
