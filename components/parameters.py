@@ -27,6 +27,7 @@ __all__ = [
     "RunSettings",
     "run_settings_from_document",
     "RECORDS",
+    "CELL_LISTS",
     "default_document",
     "load_parameters",
     "parameters_from_document",
@@ -117,11 +118,15 @@ def _cross_checks(doc: Mapping[str, Any]) -> list[str]:
     return problems + cell_problems(doc) + offsets_problems(doc["operation"]["wheel_offsets_m"])
 
 
+#: The ``[cell]`` lists with one value per bay, in the order of :meth:`~.cell.Cell.scattered`'s arguments.
+CELL_LISTS: tuple[str, ...] = tuple(d.name for d in table.section_of("cell", table.PHYSICS) if d.kind == "reals")
+
+
 def cell_problems(doc: Mapping[str, Any]) -> list[str]:
     """The rules of the ``[cell]`` settings beyond each value's range: a scatter needs several bays, and the
     cell drawn must be one (each bay in :data:`~.cell.BAY_RANGE_M`)."""
     c = doc["cell"]
-    lists = ("bay_factors", "pad_factors", "ballast_factors", "loss_factors")
+    lists = CELL_LISTS
     if c["bays"] == 1:
         return [f"cell.{k} = {c[k]!r}: a scatter needs a cell of several bays; set cell.bays (2 to 200)"
                 for k in ("spacing_sd", "pad_sd") if c[k] != 0.0] + [
@@ -188,8 +193,8 @@ class _ParametersBase:
         c = self.cell
         if c.bays == 1:
             return None
-        return Cell.scattered(c.bays, self.sleeper.spacing_m, c.spacing_sd, c.pad_sd, c.seed, c.bay_factors,
-                              c.pad_factors, c.ballast_factors, c.loss_factors)
+        return Cell.scattered(c.bays, self.sleeper.spacing_m, c.spacing_sd, c.pad_sd, c.seed,
+                              *(getattr(c, k) for k in CELL_LISTS))
 
     @property
     def period_m(self) -> float:

@@ -7,7 +7,7 @@ from typing import Any
 from ..components import parameter_table as table
 from ..components import signal_table as signals
 from ..components.parameter_table import default_document
-from ..components.parameters import parameters_from_document
+from ..components.parameters import CELL_LISTS, parameters_from_document
 from ..components.scenario import flatten, unflatten
 from ._base import RailroughSlave
 from ._parameters import parameter_items
@@ -41,7 +41,7 @@ class ScenarioSlave(RailroughSlave):
         doc["numerics"]["grid_points"] = n = int(self.GRID_POINTS) // int(self.BAYS)
         doc["cell"]["bays"] = int(self.BAYS)
         if self.BAYS > 1:  # one parameter per bay of each list (the scenario's empty list: every one 1)
-            for key in ("bay_factors", "pad_factors", "ballast_factors", "loss_factors"):
+            for key in CELL_LISTS:
                 doc["cell"][key] = [1.0] * int(self.BAYS)
         spacing = doc["sleeper"]["spacing_m"]
         doc["numerics"]["min_wavelength_m"] = max(doc["numerics"]["min_wavelength_m"], spacing / ((n - 1) // 2))

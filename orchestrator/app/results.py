@@ -551,13 +551,14 @@ def write_report(path: Path, log: RecordLog, constants: dict[str, np.ndarray], s
 def _cell(parameters: dict[str, Any]):
     """The cell of several bays the track FMU ran on (from its recorded ``cell.*`` parameters), or None."""
     from railrough.components.cell import Cell
+    from railrough.components.parameters import CELL_LISTS
 
     key = "track.cell.{}".format
     bays = int(parameters.get(key("bays"), 1))
     if bays <= 1 or "track.sleeper.spacing_m" not in parameters:
         return None
     lists = [[float(parameters[key(f"{name}[{j}]")]) for j in range(1, bays + 1) if key(f"{name}[{j}]") in parameters]
-             for name in ("bay_factors", "pad_factors", "ballast_factors", "loss_factors")]
+             for name in CELL_LISTS]
     return Cell.scattered(bays, float(parameters["track.sleeper.spacing_m"]), float(parameters[key("spacing_sd")]),
                           float(parameters[key("pad_sd")]), int(parameters[key("seed")]), *lists)
 
