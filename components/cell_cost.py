@@ -14,7 +14,7 @@ check calls it.
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 __all__ = ["CellCost", "cell_cost"]
 
@@ -37,21 +37,11 @@ _GL_ORDER = 8
 _CROSS_HARMONICS = 120  # of components.cell_moving_load
 
 
-class CellCost(tuple):
-    """``(seconds, bytes)``: the estimated time and peak memory of a cell's moving-load matrices."""
+class CellCost(NamedTuple):
+    """The estimated time [s] and peak memory [bytes] of a cell's moving-load matrices."""
 
-    __slots__ = ()
-
-    def __new__(cls, seconds: float, memory: float):
-        return super().__new__(cls, (float(seconds), float(memory)))
-
-    @property
-    def seconds(self) -> float:
-        return self[0]
-
-    @property
-    def memory(self) -> float:
-        return self[1]
+    seconds: float
+    memory: float
 
 
 def cell_cost(bays: int, harmonics: int, length_m: float, offsets_m: Sequence[float] = (0.0,)) -> CellCost:
@@ -81,4 +71,4 @@ def cell_cost(bays: int, harmonics: int, length_m: float, offsets_m: Sequence[fl
     wheels = len(offsets_m)
     matrices = 16.0 * (wheels * nh) ** 2 + 2 * 16.0 * (wheels * 2 * M) ** 2
     memory = (RULE_LEVELS_HELD * nodes / _GL_ORDER * proxies + ASSEMBLY_ARRAYS * _CHUNK * nh * n) * 16.0 + matrices
-    return CellCost(seconds, memory)
+    return CellCost(float(seconds), float(memory))

@@ -433,15 +433,18 @@ def cell_cost_warnings(physics: Mapping[str, Any], run: Mapping[str, Any] | None
     def cost(wavelength):
         return cell_cost(bays, int(math.floor(length / wavelength + 1e-9)), length, offsets)
 
+    def within(c):
+        return c.seconds <= CELL_SECONDS_SAID and c.memory <= CELL_MEMORY_SAID
+
     found = cost(lam)
-    if found.seconds <= CELL_SECONDS_SAID and found.memory <= CELL_MEMORY_SAID:
+    if within(found):
         return []
-    longer = next((w for w in (0.01, 0.015, 0.02, 0.03, 0.04, 0.05, 0.07, 0.1) if w > lam
-                   and cost(w).seconds <= CELL_SECONDS_SAID and cost(w).memory <= CELL_MEMORY_SAID), None)
+    longer = next(((w, c) for w in (0.01, 0.015, 0.02, 0.03, 0.04, 0.05, 0.07, 0.1) if w > lam
+                   and within(c := cost(w))), None)
     kept = ", then from run.operator_cache" if (run or {}).get("operator_cache") else (
         "; run.operator_cache keeps them across runs")
-    hint = (f"; numerics.min_wavelength_m = {longer:g} takes about {_duration(cost(longer).seconds)} and "
-            f"{cost(longer).memory / 2**30:.1f} GiB" if longer else "; fewer bays or wheels cost less")
+    hint = (f"; numerics.min_wavelength_m = {longer[0]:g} takes about {_duration(longer[1].seconds)} and "
+            f"{longer[1].memory / 2**30:.1f} GiB" if longer else "; fewer bays or wheels cost less")
     return [f"cell.bays = {bays} with harmonics down to numerics.min_wavelength_m = {lam:g} m: the moving loads of "
             f"the cell take about {_duration(found.seconds)} and {found.memory / 2**30:.1f} GiB to compute on two "
             f"cores (an estimate, within a factor of 2.5; once per speed and run{kept}){hint}"]
