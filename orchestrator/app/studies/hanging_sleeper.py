@@ -24,6 +24,7 @@ import numpy as np
 
 from . import _loop as loop
 from ..paper.output import save_csv
+from ..progress import phase
 from ..style import WIDE, pyplot, save_png, wavelength_axis
 
 DESCRIPTION = ("one sleeper in ten on soft ballast or hanging: the contact force bay by bay and the roughness "
@@ -60,10 +61,11 @@ def compute(out_dir: Path, params, bays: int = BAYS, min_wavelength_m: float = M
     cache = OperatorCache(Path(out_dir) / "hanging_sleeper_runs" / "operators")
     L = p.sleeper.spacing_m
     out = {}
-    for case, ballast in CASES.items():
-        sim = WheelTrackInteraction(p, cell=cell_for(ballast, bays, L), cache=cache)
-        force = sim.solve(np.zeros(sim.N)).force[0]
-        r = loop.grow(p, sim, passages, blocks)
+    for i, (case, ballast) in enumerate(CASES.items(), start=1):
+        with phase(f"case {i} of {len(CASES)}, {case}: the cell's moving loads and {passages:,.0f} passages"):
+            sim = WheelTrackInteraction(p, cell=cell_for(ballast, bays, L), cache=cache)
+            force = sim.solve(np.zeros(sim.N)).force[0]
+            r = loop.grow(p, sim, passages, blocks)
         cm, level = loop.cell_levels(r, bays, L, equal=ballast == 1.0)
         out[case] = {"force_ptp": np.ptp(_per_bay(force, bays), axis=1),
                      "rms_bay": np.sqrt(np.mean(_per_bay(r, bays) ** 2, axis=1)), "rms": rms(r),

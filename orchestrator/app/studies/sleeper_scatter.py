@@ -25,6 +25,7 @@ import numpy as np
 
 from . import _loop as loop
 from ..paper.output import save_csv
+from ..progress import phase
 from ..style import WIDE, pyplot, save_png, wavelength_axis
 
 DESCRIPTION = ("sleeper spacing scattered by 0-10 % and pad stiffness by 10-40 % on a 10-bay cell: the growth "
@@ -75,9 +76,10 @@ def compute(out_dir: Path, params, spacing=SPACING_SCATTER,
     runs = {}
     cases = [("spacing", s, seed) for s in spacing for seed in (seeds if s else seeds[:1])]
     cases += [("pad", s, seed) for s in pads for seed in seeds]
-    for kind, s, seed in cases:
+    for i, (kind, s, seed) in enumerate(cases, start=1):
         cell = cell_for(kind, s, seed, L, bays)
-        r = grow_on(p, cell, cache, bays, passages, blocks)
+        with phase(f"cell {i} of {len(cases)}, {kind} scatter {s:.0%} (seed {seed}): moving loads and growth"):
+            r = grow_on(p, cell, cache, bays, passages, blocks)
         cm, level = loop.cell_levels(r, bays, L, equal=cell is None)
         runs[(kind, s, seed)] = {"cm": cm, "level": level, "rms": rms(r)}
     reference = runs[("spacing", 0.0, seeds[0])]
