@@ -142,7 +142,7 @@ def cell_problems(doc: Mapping[str, Any]) -> list[str]:
         Cell.scattered(c["bays"], doc["sleeper"]["spacing_m"], c["spacing_sd"], c["pad_sd"], c["seed"],
                        *(c[k] for k in lists))
     except CellError as exc:
-        given = ", ".join(f"cell.{k}" for k in lists if c[k])
+        given = ", ".join(f"cell.{k}" for k in lists if any(v != 1.0 for v in c[k]))  # not every one 1
         return [f"the cell drawn by cell.bays = {c['bays']!r}, cell.spacing_sd = {c['spacing_sd']!r}, "
                 f"cell.seed = {c['seed']!r}{' and ' + given if given else ''} about sleeper.spacing_m = "
                 f"{doc['sleeper']['spacing_m']!r}: {p}" for p in exc.problems]
