@@ -277,7 +277,7 @@ MUTANTS = (
     Mutant("the hanging-sleeper study voids every support", "orchestrator/app/studies/hanging_sleeper.py",
            "(ballast,) + (1.0,) * (bays - 1)", "(ballast,) * bays", ("tests/integration/test_studies.py",)),
     Mutant("the cell's scatter ignores its seed", "components/parameters.py",
-           "c.pad_sd, c.seed, c.bay_factors,", "c.pad_sd, 0, c.bay_factors,", ("tests/integration/test_cell_runs.py",)),
+           "c.spacing_sd, c.pad_sd, c.seed,", "c.spacing_sd, c.pad_sd, 0,", ("tests/integration/test_cell_runs.py",)),
 )
 
 
