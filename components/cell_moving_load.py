@@ -48,6 +48,7 @@ import numpy as np
 
 from dataclasses import dataclass
 
+from . import far_harmonics
 from .cell import Cell
 from .moving_load import WavenumberRule
 from .moving_load_reference import _initial_panels, _map, _taper, bisect_panels
@@ -284,9 +285,38 @@ def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omeg
     return WavenumberRule(g.ravel()[order], wt.ravel()[order], len(lo), converged, tuple(seps), mirrored=mirrored)
 
 
+#: Intervals of the assembly: at most this many harmonics of the cell wide and this many nodes, their far
+#: harmonics interpolated from _POINTS Chebyshev points to _FAR_EPS * tol (:mod:`.far_harmonics`).
+_INTERVAL_HARMONICS = 16
+_INTERVAL_NODES = 2048
+_POINTS = 16
+_FAR_EPS = 1e-3
+
+
+def _intervals(nodes: np.ndarray, g0: float, width: float, most: int):
+    """Slices of the sorted ``nodes``, each at most ``width`` wide and ``most`` long, none across ``g0``."""
+    out, i, K = [], 0, len(nodes)
+    while i < K:
+        j = min(int(np.searchsorted(nodes, nodes[i] + width, "right")), i + most)
+        if nodes[i] < g0:
+            j = min(j, int(np.searchsorted(nodes, g0, "left")))
+        out.append(slice(i, max(j, i + 1)))
+        i = max(j, i + 1)
+    return out
+
+
+def _add_support_exact(out: list[np.ndarray], f: "_Factors", weights: list[np.ndarray]) -> None:
+    """Add the support term of the nodes of ``f`` node by node, with the weights of each separation."""
+    nh, n = f.E.shape
+    K = len(f.dinv)
+    lw = np.matmul(f.E.conj()[None, :, :] * f.dinv[:, :, None], f.W)  # (K, p, j')
+    right = (f.E[None, :, :] * f.dinv[:, :, None]).transpose(0, 2, 1).reshape(K * n, nh)
+    for acc, h in zip(out, weights):
+        acc += (h[:, None, None] * lw).transpose(1, 0, 2).reshape(nh, K * n) @ right
+
+
 def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: int, separations=(0.0,),
-                      omega0: float = 0.0, rule: WavenumberRule | None = None, tol: float = 1e-7,
-                      chunk: int = 256):
+                      omega0: float = 0.0, rule: WavenumberRule | None = None, tol: float = 1e-7):
     """The matrices ``B_d`` of each separation ``d = b - a`` (module notes) and the rule.
 
     Returns
@@ -309,17 +339,22 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
     column = {d: np.zeros(nh, dtype=complex) for d in seps}
     row = {d: np.zeros(nh, dtype=complex) for d in seps}
     reg00 = dict.fromkeys(seps, 0j)
-    for i in range(0, len(rule.nodes), chunk):
-        gp = rule.nodes[i:i + chunk]
+    dk = 2 * np.pi / Lc
+
+    def inverse_at(t):
+        return 1.0 / model.beam_dynamic_stiffness(t[:, None] + dk * m[None, :], (omega0 - t * speed)[:, None])
+
+    acc = [support[d] for d in seps]
+    for sl in _intervals(rule.nodes, omega0 / speed, _INTERVAL_HARMONICS * dk, _INTERVAL_NODES):
+        gp = rule.nodes[sl]
         f = _factors(model, cell, gp, omega0, speed, m)
-        left = f.E.conj()[None, :, :] * f.dinv[:, :, None]  # (K, p, j)
-        right = f.E[None, :, :] * f.dinv[:, :, None]  # (K, m, j')
-        lw = np.matmul(left, f.W)
-        K = len(gp)
-        for d in seps:
-            h = rule.weights[i:i + chunk] * _separation_weight(gp, d, cell, harmonics)
-            a = (h[:, None, None] * lw).transpose(1, 0, 2).reshape(nh, K * n)
-            support[d] += a @ right.transpose(0, 2, 1).reshape(K * n, nh)
+        hs = [rule.weights[sl] * _separation_weight(gp, d, cell, harmonics) for d in seps]
+        if len(gp) > 2 * _POINTS:
+            far_harmonics.add_support(acc, far_harmonics.split(gp, f.dinv, inverse_at, _POINTS, _FAR_EPS * tol),
+                                      f.E, f.W, hs)
+        else:
+            _add_support_exact(acc, f, hs)
+        for d, h in zip(seps, hs):
             column[d] += h @ f.col0
             row[d] += h @ f.row0
             diag[d] += h @ f.dinv

@@ -158,3 +158,21 @@ def test_the_half_line_rule_of_the_periodic_interaction_equals_the_whole_line(mo
     scale = np.abs(whole[0.0]).max()
     for d in (0.0, -1.37):
         np.testing.assert_allclose(half[d], whole[d], rtol=0, atol=1e-8 * scale)
+
+
+def test_the_far_harmonics_interpolated_give_the_node_by_node_matrices(model, monkeypatch):
+    """The assembly interpolates the far harmonics of each interval of nodes (components/far_harmonics.py);
+    with every node summed one by one the matrices agree to 1e-9 of the largest entry and each entry to
+    1e-7 of its size or 1e-9 of the largest (unequal cell, 60 harmonics, two wheels 1.37 m apart, 40 m/s).
+    The near harmonics of the intervals are not empty: both paths are taken."""
+    rule = cm.build_rule(model, UNEQUAL, 40.0, 60, 0.0, (0.0, -1.37, 1.37), tol=1e-7)
+    near = []
+    split = cm.far_harmonics.split
+    monkeypatch.setattr(cm.far_harmonics, "split", lambda *a: near.append(len((s := split(*a)).near)) or s)
+    fast, _ = cm.separation_blocks(model, UNEQUAL, 40.0, 60, (0.0, -1.37, 1.37), rule=rule, tol=1e-7)
+    assert len(near) > 10 and 0 < max(near) < 2 * 60 + 1
+    monkeypatch.setattr(cm, "_POINTS", 10**9)
+    slow, _ = cm.separation_blocks(model, UNEQUAL, 40.0, 60, (0.0, -1.37, 1.37), rule=rule, tol=1e-7)
+    scale = np.abs(slow[0.0]).max()
+    for d in slow:
+        np.testing.assert_allclose(fast[d], slow[d], rtol=1e-7, atol=1e-9 * scale)

@@ -1,0 +1,121 @@
+"""The support term of a cell's matrices over an interval of nodes, with the far harmonics interpolated.
+
+Over an interval of the wavenumber ``g'`` the support term of :mod:`.cell_moving_load` is
+
+    S[p, m] = sum_k h_k X_k[p]^T W_k Y_k[m],   X_k[p] = conj(e_p) / D_p(g'_k),   Y_k[m] = e_m / D_m(g'_k),
+
+a sum over the interval's ``K`` nodes of rank-``n`` products (``n`` supports), ``(2M+1)^2 K n`` operations.
+``1 / D_p(g') = 1 / D(g' + 2 pi p / Lc, Omega0 - g' c)`` is singular only where ``g' + 2 pi p / Lc`` meets a
+wavenumber of the free rail; for a harmonic whose singularities are far from the interval it is analytic
+and slowly varying there, and its polynomial interpolant at ``r`` Chebyshev points converges
+geometrically (Trefethen, *Approximation Theory and Approximation Practice*, SIAM 2013, Ch. 8).  With
+``1/D_p(g'_k) ~ sum_a Lambda[k, a] / D_p(t_a)`` (``Lambda`` the Lagrange basis at the nodes, in barycentric
+form: Berrut and Trefethen, SIAM Review 46 (2004) 501-517) the far-far part of ``S`` becomes
+
+    sum_ab (conj(e_p) / D_p(t_a))^T [sum_k h_k Lambda[k, a] Lambda[k, b] W_k] (e_m / D_m(t_b)),
+
+a product of inner dimension ``r n`` in place of ``K n``.  A harmonic is *far* where its interpolant
+matches ``1/D_p`` at every node of the interval to ``eps`` of its largest value there (checked, not
+assumed); the others (*near*) keep their exact values: ``X = X_int + dX`` with ``dX`` nonzero only in
+the near harmonics, and
+
+    S = X_int h W Y_int + dX h W Y_int + X_int h W dY + dX h W dY,
+
+every term exact but for the interpolation of the far harmonics, which errs by at most ``eps`` of each
+far harmonic's size at each node.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["chebyshev_points", "lagrange_basis", "FarSplit", "split", "add_support"]
+
+
+def chebyshev_points(lo: float, hi: float, r: int) -> np.ndarray:
+    """The ``r`` Chebyshev points of the second kind on ``[lo, hi]`` (its ends included), ascending."""
+    if r == 1:
+        return np.array([0.5 * (lo + hi)])
+    return 0.5 * (lo + hi) - 0.5 * (hi - lo) * np.cos(np.pi * np.arange(r) / (r - 1))
+
+
+def lagrange_basis(x: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """``Lambda[k, a]``: the Lagrange polynomial of Chebyshev point ``a`` at ``x_k`` (K, r).
+
+    Barycentric formula of the second kind with the weights ``(-1)^a``, halved at the ends (Berrut and
+    Trefethen 2004, eq. 5.4); a node on a point takes that point's value.
+    """
+    r = len(points)
+    wts = (-1.0) ** np.arange(r)
+    wts[0] *= 0.5
+    wts[-1] *= 0.5
+    diff = x[:, None] - points[None, :]
+    hit = diff == 0.0
+    diff[hit] = 1.0
+    c = wts[None, :] / diff
+    out = c / c.sum(axis=1, keepdims=True)
+    rows = hit.any(axis=1)
+    out[rows] = hit[rows].astype(float)
+    return out
+
+
+@dataclass(frozen=True)
+class FarSplit:
+    """The far harmonics of an interval interpolated, the near ones' corrections.
+
+    Attributes
+    ----------
+    basis : ndarray (K, r)
+        ``Lambda``, the Lagrange basis of the Chebyshev points at the nodes.
+    at_points : ndarray (r, 2M+1)
+        ``1 / D_m(t_a)``.
+    near : ndarray of int
+        The harmonics (indices ``m + M``) kept exactly.
+    correction : ndarray (K, len(near))
+        ``1/D_m(g'_k)`` less its interpolant, of the near harmonics.
+    """
+
+    basis: np.ndarray
+    at_points: np.ndarray
+    near: np.ndarray
+    correction: np.ndarray
+
+
+def split(nodes: np.ndarray, dinv: np.ndarray, inverse_at, r: int, eps: float) -> FarSplit:
+    """Interpolate ``dinv`` (K, 2M+1), ``1/D_m`` at ``nodes`` (K,), from ``r`` Chebyshev points of the
+    nodes' span; ``inverse_at(t)`` gives ``1/D_m`` at points ``t`` (r,) as (r, 2M+1).  A harmonic is near
+    where the interpolant misses by more than ``eps`` of its largest magnitude at the nodes."""
+    points = chebyshev_points(nodes.min(), nodes.max(), r)
+    basis = lagrange_basis(nodes, points)
+    at_points = inverse_at(points)
+    miss = dinv - basis @ at_points
+    near = np.flatnonzero(np.abs(miss).max(axis=0) > eps * np.abs(dinv).max(axis=0))
+    return FarSplit(basis, at_points, near, miss[:, near])
+
+
+def add_support(out: list[np.ndarray], s: FarSplit, E: np.ndarray, W: np.ndarray, weights: list[np.ndarray]) -> None:
+    """Add to ``out[i]`` (2M+1, 2M+1) the support term of the interval with the node weights ``weights[i]``
+    (K,) (module notes); ``E`` (2M+1, n) the phases ``e_mj``, ``W`` (K, n, n)."""
+    K, r = s.basis.shape
+    nh, n = E.shape
+    N = s.near
+    xh = (s.at_points[:, :, None] * E.conj()[None]).transpose(1, 0, 2).reshape(nh, r * n)  # P[p, (a, j)]
+    yh = (s.at_points[:, :, None] * E[None]).transpose(0, 2, 1).reshape(r * n, nh)  # R[(b, l), m]
+    dx = s.correction[:, :, None] * E.conj()[N][None]  # (K, |N|, n)
+    dy = s.correction[:, :, None] * E[N][None]
+    pairs = (s.basis[:, :, None] * s.basis[:, None, :]).reshape(K, r * r)
+    for acc, h in zip(out, weights):
+        hw = h[:, None, None] * W  # (K, n, n)
+        q = (pairs.T @ hw.reshape(K, n * n)).reshape(r, r, n, n).transpose(0, 2, 1, 3).reshape(r * n, r * n)
+        acc += (xh @ q) @ yh
+        if not len(N):
+            continue
+        v = np.matmul(dx, hw)  # (K, |N|, n): dX h W
+        t = np.einsum("kpl,kb->pbl", v, s.basis).reshape(len(N), r * n)
+        acc[N, :] += t @ yh
+        acc[np.ix_(N, N)] += v.transpose(1, 0, 2).reshape(len(N), K * n) @ dy.transpose(0, 2, 1).reshape(K * n, len(N))
+        u = np.matmul(hw, dy.transpose(0, 2, 1))  # (K, n, |N|): h W dY
+        g = np.einsum("ka,kjm->ajm", s.basis, u).reshape(r * n, len(N))
+        acc[:, N] += xh @ g
