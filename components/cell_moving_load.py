@@ -50,7 +50,7 @@ from dataclasses import dataclass
 
 from . import far_harmonics
 from .cell import Cell
-from .moving_load import WavenumberRule
+from .moving_load import WavenumberRule, inverse_stiffness
 from .moving_load_reference import _initial_panels, _map, _taper, bisect_panels
 from .track import TrackModel
 
@@ -64,6 +64,10 @@ _CROSS_HARMONICS = 120
 _TAPER = 0.25
 # The smallest scale an entry is held to, relative to the point receptance's largest (build_rule).
 _FLOOR = 1e-4
+# The rule checks every (bays // _STRIDE_BAYS)-th harmonic of the cell (_checked).
+_STRIDE_BAYS = 2
+# Initial panels per harmonic spacing 2 pi / Lc.
+_PANELS_PER_HARMONIC = 1
 
 
 def _cross_reach(cell: Cell, harmonics: int) -> float:
@@ -188,8 +192,7 @@ def _factors(model: TrackModel, cell: Cell, gp: np.ndarray, omega0: float, speed
     """
     omega = omega0 - gp * speed
     Lc = cell.length
-    gm = gp[:, None] + (2 * np.pi / Lc) * m[None, :]
-    dinv = 1.0 / model.beam_dynamic_stiffness(gm, omega[:, None])
+    dinv = inverse_stiffness(model, gp, omega, m * (model.spacing / Lc))
     i0 = int(np.flatnonzero(m == 0)[0])
     D0 = 1.0 / dinv[:, i0]
     k = cell.support_stiffness(model, omega).T  # (K, n)
@@ -205,15 +208,15 @@ def _factors(model: TrackModel, cell: Cell, gp: np.ndarray, omega0: float, speed
     E = np.exp(2j * np.pi * np.outer(m, cell.supports) / Lc)
     # Column m = 0 and row p = 0 of the support term: dinv_p dinv_0 e_p^H W 1 = dinv_p (e_p^H K y) Lc / (Lc D0 + t)
     # and dinv_0 dinv_m 1^T W e_m = dinv_m (z^T e_m) Lc / (Lc D0 + t), free of 1/D0 (W 1 vanishes with D0).
-    share = Lc / (Lc * D0 + t)
-    col0 = dinv * ((k * y) @ E.conj().T) * share[:, None]
-    row0 = dinv * (zt @ E.T) * share[:, None]
-    return _Factors(dinv, W, reg0, E, col0, row0)
+    share = (Lc / (Lc * D0 + t))[:, None]
+    return _Factors(dinv, W, reg0, E, k * y * share, zt * share)
 
 
 @dataclass(frozen=True)
 class _Factors:
-    """The factors of the integrands at a set of nodes (:func:`_factors`)."""
+    """The factors of the integrands at a set of nodes (:func:`_factors`); ``col0`` and ``row0`` (K, n) give
+    column ``m = 0`` and row ``p = 0`` of the support term, ``dinv_p (col0 . conj e_p)`` and
+    ``dinv_m (row0 . e_m)``."""
 
     dinv: np.ndarray
     W: np.ndarray
@@ -222,32 +225,61 @@ class _Factors:
     col0: np.ndarray
     row0: np.ndarray
 
-    def support(self, p: slice | np.ndarray, m: slice | np.ndarray, i0: int) -> np.ndarray:
-        """The support term's integrand ``dinv_p dinv_m e_p^H W e_m`` of the entries ``(p[i], m[i])`` (K, len)."""
-        p, m = np.asarray(p), np.asarray(m)
-        out = (np.matmul(self.E[p].conj(), self.W) * self.E[m]).sum(axis=2) * self.dinv[:, p] * self.dinv[:, m]
-        out[:, m == i0] = self.col0[:, p[m == i0]]
-        out[:, p == i0] = self.row0[:, m[p == i0]]
-        return out
+    def column(self, p: np.ndarray) -> np.ndarray:
+        """Entries ``(p, 0)`` of the support term's integrand at the nodes (K, len(p))."""
+        return self.dinv[:, p] * (self.col0 @ self.E[p].conj().T)
+
+    def row(self, m: np.ndarray) -> np.ndarray:
+        """Entries ``(0, m)`` (K, len(m))."""
+        return self.dinv[:, m] * (self.row0 @ self.E[m].T)
+
+    def column_sum(self, h: np.ndarray) -> np.ndarray:
+        """``sum_k h_k`` of column ``m = 0`` of the support term (2M+1,)."""
+        return ((self.dinv.T @ (h[:, None] * self.col0)) * self.E.conj()).sum(axis=1)
+
+    def row_sum(self, h: np.ndarray) -> np.ndarray:
+        """``sum_k h_k`` of row ``p = 0`` (2M+1,)."""
+        return ((self.dinv.T @ (h[:, None] * self.row0)) * self.E).sum(axis=1)
 
 
-def _proxy(model, cell, gp, omega0, speed, m, separations, harmonics):
+def _checked(harmonics: int, stride: int) -> tuple[np.ndarray, np.ndarray]:
+    """Indices ``m + M`` of the proxies: the diagonals of every ``stride``-th harmonic (0 among them) and the
+    first off-diagonals ``(m + 1, m)`` of those below ``M``."""
+    m = _harmonic_range(harmonics)
+    diag = np.flatnonzero(m % stride == 0)
+    return diag, diag[diag < 2 * harmonics]
+
+
+def _proxy(model, cell, gp, omega0, speed, m, separations, harmonics, stride=1):
     """Integrands of the entries that refine the rule: for each separation the diagonal ``p = m`` and the
-    first off-diagonal ``p = m + 1`` with the phase ``exp(i g' d)``; last, the diagonal of ``d = 0``."""
-    f = _factors(model, cell, gp, omega0, speed, m)
+    first off-diagonal ``p = m + 1`` of every ``stride``-th harmonic (:func:`_checked`) with the phase
+    ``exp(i g' d)``; last, those diagonals for ``d = 0``."""
     Lc = cell.length
-    ew = np.matmul(f.E.conj(), f.W)  # (K, 2M+1, n): e_p^H W, shared by the diagonal and the off-diagonal
-    diag = f.dinv / (2 * np.pi) - (ew * f.E).sum(axis=2) * f.dinv**2 / (2 * np.pi * Lc)
-    diag[:, harmonics] = f.reg0
-    off = (ew[:, 1:] * f.E[:-1]).sum(axis=2) * f.dinv[:, 1:] * f.dinv[:, :-1]
-    off[:, harmonics - 1] = f.row0[:, harmonics - 1]  # (p, m) = (0, -1): row p = 0
-    off[:, harmonics] = f.col0[:, harmonics + 1]  # (p, m) = (1, 0): column m = 0
+    dg, od = _checked(harmonics, stride)
+    rows = np.union1d(dg, od + 1)  # the harmonics the proxies involve, 0 among them
+    f = _factors(model, cell, gp, omega0, speed, m[rows])
+    dg, od, up = (np.searchsorted(rows, i) for i in (dg, od, od + 1))  # positions among rows
+    i0 = int(np.searchsorted(rows, harmonics))
+    # e_p^H W e_m = sum_jl W_jl conj(e_pj) e_ml: one product of the nodes' W by the pairs' phases
+    n = cell.bays
+    w = f.W.reshape(len(gp), n * n)
+    pairs = lambda p, q: (f.E[p].conj()[:, :, None] * f.E[q][:, None, :]).reshape(len(p), n * n).T
+    dd = f.dinv[:, dg]
+    diag = dd * (1 / (2 * np.pi) - (w @ pairs(dg, dg)) * dd / (2 * np.pi * Lc))
+    diag[:, dg == i0] = f.reg0[:, None]
+    off = (w @ pairs(up, od)) * f.dinv[:, up] * f.dinv[:, od]
+    off[:, up == i0] = f.row(od[up == i0])  # (p, m) = (0, -1): row p = 0
+    off[:, od == i0] = f.column(up[od == i0])  # (p, m) = (1, 0): column m = 0
     off *= -1.0 / (2 * np.pi * Lc)
     cols = []
     for d in separations:
         ph = _separation_weight(gp, d, cell, harmonics)[:, None]
         cols += [ph * diag, ph * off]
     return np.concatenate(cols + [diag], axis=1)
+
+
+def _proxy_stride(bays: int) -> int:
+    return max(1, bays // _STRIDE_BAYS)
 
 
 def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omega0: float = 0.0,
@@ -258,23 +290,26 @@ def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omeg
         raise ValueError(f"speed = {speed!r}: must be > 0 m/s")
     seps = tuple(sorted(set(float(d) for d in separations) | {0.0}, key=abs))
     m = _harmonic_range(harmonics)
-    lo, hi, kind, tails = _initial_panels(cell.length, harmonics, omega0 / speed, seps, _cross_reach(cell, harmonics))
+    lo, hi, kind, tails = _initial_panels(cell.length, harmonics, omega0 / speed, seps, _cross_reach(cell, harmonics),
+                                          _PANELS_PER_HARMONIC)
     mirrored = omega0 == 0.0
     if mirrored:  # the integrands at -g' are the conjugates of those of (-p, -m) at g' (separation_blocks)
         half = ((kind == 0) & (lo >= 0.0)) | (kind == 1)
         lo, hi, kind = lo[half], hi[half], kind[half]
     x, w = np.polynomial.legendre.leggauss(_GL_ORDER)
-    width = 2 * len(m) - 1
+    stride = _proxy_stride(cell.bays)
+    dg, od = _checked(harmonics, stride)
+    width = len(dg) + len(od)
     ncheck = width * len(seps)
     cross = np.repeat([d != 0 for d in seps], width)
 
     def integrate(lo_, hi_, kind_, panels=64):
-        out = np.empty((len(lo_), ncheck + len(m)), dtype=complex)
+        out = np.empty((len(lo_), ncheck + len(dg)), dtype=complex)
         for i in range(0, len(lo_), panels):
             sl = slice(i, i + panels)
             g, wt = _map(lo_[sl], hi_[sl], kind_[sl], x, w, tails[kind_[sl]][:, None])
-            vals = _proxy(model, cell, g.ravel(), omega0, speed, m, seps, harmonics)
-            out[sl] = np.einsum("pk,pkc->pc", wt, vals.reshape(g.shape + (-1,)))
+            vals = _proxy(model, cell, g.ravel(), omega0, speed, m, seps, harmonics, stride)
+            out[sl] = np.matmul(wt[:, None, :], vals.reshape(g.shape + (-1,)))[:, 0]
         return out
 
     # Each entry to tol of its own L1 scale, floored at a fraction of the point receptance's: an entry that
@@ -287,10 +322,11 @@ def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omeg
 
 #: Intervals of the assembly: at most this many harmonics of the cell wide and this many nodes, their far
 #: harmonics interpolated from _POINTS Chebyshev points to _FAR_EPS * tol (:mod:`.far_harmonics`).
-_INTERVAL_HARMONICS = 16
+_INTERVAL_HARMONICS = 64
 _INTERVAL_NODES = 2048
-_POINTS = 16
+_POINTS = 12
 _FAR_EPS = 1e-3
+_EXACT_NODES = 256  # nodes per batch of those summed one by one
 
 
 def _intervals(nodes: np.ndarray, g0: float, width: float, most: int):
@@ -332,7 +368,7 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
             warnings.warn(f"wavenumber quadrature did not reach tol = {tol:g} (speed {speed:g} m/s, "
                           f"{harmonics} harmonics of a {cell.bays}-bay cell)", RuntimeWarning, stacklevel=2)
     m = _harmonic_range(harmonics)
-    nh, n = len(m), cell.bays
+    nh = len(m)
     Lc = cell.length
     support = {d: np.zeros((nh, nh), dtype=complex) for d in seps}
     diag = {d: np.zeros(nh, dtype=complex) for d in seps}
@@ -342,21 +378,27 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
     dk = 2 * np.pi / Lc
 
     def inverse_at(t):
-        return 1.0 / model.beam_dynamic_stiffness(t[:, None] + dk * m[None, :], (omega0 - t * speed)[:, None])
+        return inverse_stiffness(model, t, omega0 - t * speed, m * (model.spacing / Lc))
 
     acc = [support[d] for d in seps]
-    for sl in _intervals(rule.nodes, omega0 / speed, _INTERVAL_HARMONICS * dk, _INTERVAL_NODES):
+    groups = _intervals(rule.nodes, omega0 / speed, _INTERVAL_HARMONICS * dk, _INTERVAL_NODES)
+    few = np.concatenate([np.arange(len(rule.nodes))[sl] for sl in groups if sl.stop - sl.start <= 2 * _POINTS]
+                         + [np.zeros(0, dtype=int)])
+    # Intervals of many nodes, their far harmonics interpolated; the nodes of the others summed one by one.
+    batches = [sl for sl in groups if sl.stop - sl.start > 2 * _POINTS]
+    batches += [few[i:i + _EXACT_NODES] for i in range(0, len(few), _EXACT_NODES)]
+    for sl in batches:
         gp = rule.nodes[sl]
         f = _factors(model, cell, gp, omega0, speed, m)
         hs = [rule.weights[sl] * _separation_weight(gp, d, cell, harmonics) for d in seps]
-        if len(gp) > 2 * _POINTS:
+        if isinstance(sl, slice):
             far_harmonics.add_support(acc, far_harmonics.split(gp, f.dinv, inverse_at, _POINTS, _FAR_EPS * tol),
                                       f.E, f.W, hs)
         else:
             _add_support_exact(acc, f, hs)
         for d, h in zip(seps, hs):
-            column[d] += h @ f.col0
-            row[d] += h @ f.row0
+            column[d] += f.column_sum(h)
+            row[d] += f.row_sum(h)
             diag[d] += h @ f.dinv
             reg00[d] += np.dot(h, f.reg0)
     blocks = {}

@@ -113,9 +113,9 @@ def add_support(out: list[np.ndarray], s: FarSplit, E: np.ndarray, W: np.ndarray
         if not len(N):
             continue
         v = np.matmul(dx, hw)  # (K, |N|, n): dX h W
-        t = np.einsum("kpl,kb->pbl", v, s.basis).reshape(len(N), r * n)
+        t = (s.basis.T @ v.reshape(K, len(N) * n)).reshape(r, len(N), n).transpose(1, 0, 2).reshape(len(N), r * n)
         acc[N, :] += t @ yh
         acc[np.ix_(N, N)] += v.transpose(1, 0, 2).reshape(len(N), K * n) @ dy.transpose(0, 2, 1).reshape(K * n, len(N))
         u = np.matmul(hw, dy.transpose(0, 2, 1))  # (K, n, |N|): h W dY
-        g = np.einsum("ka,kjm->ajm", s.basis, u).reshape(r * n, len(N))
+        g = (s.basis.T @ u.reshape(K, n * len(N))).reshape(r * n, len(N))
         acc[:, N] += xh @ g

@@ -174,8 +174,9 @@ def _loss(model: TrackModel, eta: float, omega, sign):
     return np.full(np.shape(omega), 1.0 + 1j * eta * sign)
 
 
-def _inverse_stiffness(model: TrackModel, gp, omega, m, sign=None) -> np.ndarray:
-    """``1 / D(g' + 2 pi m / L, omega)`` at nodes ``gp`` for harmonics ``m`` (n,) or (len(gp), n).
+def inverse_stiffness(model: TrackModel, gp, omega, m, sign=None) -> np.ndarray:
+    """``1 / D(g' + 2 pi m / L, omega)`` at nodes ``gp`` for harmonics ``m`` (n,) or (len(gp), n); ``m`` need
+    not be whole (``m L / Lc`` gives the harmonics of a period ``Lc``).
 
     The free-beam dynamic stiffness of :meth:`TrackModel.beam_dynamic_stiffness`
     (numerator and denominator quadratic in ``g^2``), evaluated in blocks of
@@ -233,7 +234,7 @@ def _factors(model: TrackModel, gp: np.ndarray, omega0: float, speed: float, m: 
     integrand (:func:`_support_factors`).  ``m`` must contain 0.
     """
     omega = omega0 - gp * speed
-    dinv = _inverse_stiffness(model, gp, omega, m)
+    dinv = inverse_stiffness(model, gp, omega, m)
     i0 = int(np.flatnonzero(np.asarray(m) == 0)[0])
     wfac, reg0 = _support_factors(model, gp, omega, dinv[:, i0])
     return dinv, wfac, reg0
@@ -427,7 +428,7 @@ def _find_poles(model: TrackModel, speed: float, omega0: float, harmonics: int,
     for sg in (1.0, -1.0):
         k = sign == sg
         if k.any():
-            vec[k] = _inverse_stiffness(model, z[k], omega0 - z[k] * speed, m, sign=sg)
+            vec[k] = inverse_stiffness(model, z[k], omega0 - z[k] * speed, m, sign=sg)
     flat = np.maximum(np.abs(lo), np.abs(hi)) <= _cross_reach(L, harmonics) * (1 + 1e-12)
     return PoleSet(z, res, lo, hi, vec, flat)
 
@@ -502,8 +503,8 @@ class _Proxies:
         gp, wt = g.ravel(), wt.ravel()
         omega = omega0 - gp * speed
         harm = np.repeat(a, N)[:, None] + np.arange(Wn + 1)
-        dinv = _inverse_stiffness(model, gp, omega, np.minimum(harm, self.M))
-        d0inv = _inverse_stiffness(model, gp, omega, np.zeros(1))[:, 0]
+        dinv = inverse_stiffness(model, gp, omega, np.minimum(harm, self.M))
+        d0inv = inverse_stiffness(model, gp, omega, np.zeros(1))[:, 0]
         wfac, reg0 = _support_factors(model, gp, omega, d0inv)
         rows, cols = np.nonzero(harm[:, :Wn] == 0)
         L = self.L

@@ -180,12 +180,13 @@ def _map(lo, hi, kind, x, w, tail):
     return g, wt * jac
 
 
-def _initial_panels(L, harmonics, g0, separations, reach=None):
-    """Panels of width ``2 pi / (4 L)`` over the harmonics' core (and ``(1 + _TAPER) reach`` for the cross-wheel
-    integrands, ``reach`` by default :func:`_cross_reach`), a breakpoint at ``g0``, and the two mapped tails."""
+def _initial_panels(L, harmonics, g0, separations, reach=None, per_harmonic=4):
+    """Panels of width ``2 pi / (per_harmonic L)`` over the harmonics' core (and ``(1 + _TAPER) reach`` for the
+    cross-wheel integrands, ``reach`` by default :func:`_cross_reach`), a breakpoint at ``g0``, and the two
+    mapped tails."""
     dk = 2 * np.pi / L
     core = dk * (harmonics + 4)
-    h0 = dk / 4
+    h0 = dk / per_harmonic
     dmax = max(abs(d) for d in separations)
     if dmax:
         h0 = min(h0, 2 * np.pi / dmax)

@@ -130,7 +130,7 @@ def test_continued_factors_equal_the_model_on_the_real_axis(damping):
     direct = 1.0 / model.beam_dynamic_stiffness(g[:, None] + 2 * np.pi / model.spacing * m, omega[:, None])
     for sg in (1.0, -1.0):
         k = sign == sg
-        cont = moving_load._inverse_stiffness(model, g[k] + 0j, omega[k] + 0j, m, sign=sg)
+        cont = moving_load.inverse_stiffness(model, g[k] + 0j, omega[k] + 0j, m, sign=sg)
         assert np.allclose(cont, direct[k], rtol=1e-13, atol=0)
         P, N = moving_load._bloch_condition(model, g[k] + 0j, 2 * np.pi * 100, 40.0, sg)
         w = model.support_stiffness(omega[k]) / (1 + model.support_stiffness(omega[k])
