@@ -278,6 +278,14 @@ MUTANTS = (
            "(ballast,) + (1.0,) * (bays - 1)", "(ballast,) * bays", ("tests/integration/test_studies.py",)),
     Mutant("the cell's scatter ignores its seed", "components/parameters.py",
            "c.spacing_sd, c.pad_sd, c.seed,", "c.spacing_sd, c.pad_sd, 0,", ("tests/integration/test_cell_runs.py",)),
+    Mutant("an interval's near rows lose their far columns", "components/far_harmonics.py",
+           "        acc[N, :] += t @ yh", "        acc[N, :] -= t @ yh", ("tests/unit/test_far_harmonics.py",)),
+    Mutant("a harmonic counts as far when its interpolant misses by 1e4 eps", "components/far_harmonics.py",
+           " > eps * np.abs(dinv)", " > 1e4 * eps * np.abs(dinv)", ("tests/unit/test_far_harmonics.py",)),
+    Mutant("a cell's column m = 0 takes the phases unconjugated", "components/cell_moving_load.py",
+           "* self.E.conj()).sum(axis=1)", "* self.E).sum(axis=1)", ("tests/unit/test_cell_moving_load.py",)),
+    Mutant("the cell's rule checks every 4n-th harmonic", "components/cell_moving_load.py",
+           "return max(1, bays // _STRIDE_BAYS)", "return max(1, 4 * bays)", ("tests/unit/test_cell_moving_load.py",)),
 )
 
 

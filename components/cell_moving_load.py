@@ -32,8 +32,14 @@ series' first term taken out analytically (:func:`bloch_support_remainder`), and
 form ``1 / (2 pi (D_0 + t / Lc))``, ``t = 1^T K (I + R K)^{-1} 1``, in which the singularities of the two
 terms at ``D_0 -> 0`` cancel (:mod:`.moving_load_reference` does the same for one support).
 
-Quadrature as in :mod:`.moving_load_reference`: adaptive Gauss-Legendre panels, a breakpoint where the
-Doppler frequency changes sign, the tails mapped, cross-wheel integrands tapered beyond a reach.  For
+Quadrature as in :mod:`.moving_load_reference`: adaptive Gauss-Legendre panels (initially one harmonic
+spacing ``2 pi / Lc`` wide), a breakpoint where the Doppler frequency changes sign, the tails mapped,
+cross-wheel integrands tapered beyond a reach.  The bisection checks the diagonal and first off-diagonal
+entries of every ``n/2``-th harmonic: the sharp features are those of ``W``, common to all harmonics, and
+every window of a few bay harmonics still holds about 16 checked ones.  The assembly sums the nodes
+interval by interval, the harmonics far from an interval's features interpolated from 12 Chebyshev points
+(:mod:`.far_harmonics`), so that the product of an interval has an inner dimension ``12 n`` rather than
+``n`` times its nodes.  For
 ``Omega0 = 0`` (the periodic interaction) ``D``, ``Gamma`` and ``K`` at ``(-g', -w)`` are the conjugates
 of their values at ``(g', w)``, so the integrand of entry ``(p, m)`` at ``-g'`` is the conjugate of that of
 ``(-p, -m)`` at ``g'``: the rule covers ``g' >= 0`` and ``B[p, m] = S[p, m] + conj S[-p, -m]``.
@@ -250,6 +256,14 @@ def _checked(harmonics: int, stride: int) -> tuple[np.ndarray, np.ndarray]:
     return diag, diag[diag < 2 * harmonics]
 
 
+def _quadratic_forms(f: _Factors, p: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """``e_p^H W e_m`` at the nodes for the pairs ``(p[i], m[i])`` (K, len(p)): ``sum_jl W_jl conj(e_pj) e_ml``,
+    one product of the nodes' ``W`` by the pairs' phases."""
+    n = f.E.shape[1]
+    phases = (f.E[p].conj()[:, :, None] * f.E[m][:, None, :]).reshape(len(p), n * n)
+    return f.W.reshape(len(f.W), n * n) @ phases.T
+
+
 def _proxy(model, cell, gp, omega0, speed, m, separations, harmonics, stride=1):
     """Integrands of the entries that refine the rule: for each separation the diagonal ``p = m`` and the
     first off-diagonal ``p = m + 1`` of every ``stride``-th harmonic (:func:`_checked`) with the phase
@@ -260,14 +274,10 @@ def _proxy(model, cell, gp, omega0, speed, m, separations, harmonics, stride=1):
     f = _factors(model, cell, gp, omega0, speed, m[rows])
     dg, od, up = (np.searchsorted(rows, i) for i in (dg, od, od + 1))  # positions among rows
     i0 = int(np.searchsorted(rows, harmonics))
-    # e_p^H W e_m = sum_jl W_jl conj(e_pj) e_ml: one product of the nodes' W by the pairs' phases
-    n = cell.bays
-    w = f.W.reshape(len(gp), n * n)
-    pairs = lambda p, q: (f.E[p].conj()[:, :, None] * f.E[q][:, None, :]).reshape(len(p), n * n).T
     dd = f.dinv[:, dg]
-    diag = dd * (1 / (2 * np.pi) - (w @ pairs(dg, dg)) * dd / (2 * np.pi * Lc))
+    diag = dd * (1 / (2 * np.pi) - _quadratic_forms(f, dg, dg) * dd / (2 * np.pi * Lc))
     diag[:, dg == i0] = f.reg0[:, None]
-    off = (w @ pairs(up, od)) * f.dinv[:, up] * f.dinv[:, od]
+    off = _quadratic_forms(f, up, od) * f.dinv[:, up] * f.dinv[:, od]
     off[:, up == i0] = f.row(od[up == i0])  # (p, m) = (0, -1): row p = 0
     off[:, od == i0] = f.column(up[od == i0])  # (p, m) = (1, 0): column m = 0
     off *= -1.0 / (2 * np.pi * Lc)
