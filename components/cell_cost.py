@@ -1,14 +1,16 @@
 """What the moving loads of a cell of several bays cost, estimated before they are computed.
 
-The matrices of :mod:`.cell_moving_load` are sums over the nodes of one wavenumber rule: each node adds a
-product of ``(2M+1) x n`` by ``n x n`` by ``n x (2M+1)`` factors per wheel separation, so the assembly costs
-``K n (2M+1)^2`` per separation for ``K`` nodes, and the rule's bisection ``K (2M+1)`` evaluations of the
-integrands and ``K (2M+1) n^2`` for the support terms of its proxies.  ``K`` grows with the harmonics per bay and slowly with the bays (about ``n^0.6``); separations
-other than 0 add the nodes that follow ``exp(i g' d)`` out to the cross-wheel reach.  The constants were
-fitted to ``python benchmarks/track.py --cells 1 2 5 10 20 --cell-harmonics 20``, ``--cells 1 2
---cell-harmonics 120``, ``--cells 10 --cell-harmonics 30`` and ``--cells 2 5 10 --cell-wheels 4`` on a 2-core
-machine (``docs/track.md``); the estimate is within a factor of 2.5 of those runs.  Pure Python: the scenario
-check calls it.
+The matrices of :mod:`.cell_moving_load` are sums over the ``K`` nodes of one wavenumber rule.  The rule's
+bisection evaluates, per node, the factors of the checked harmonics (every ``n/2``-th) and their support
+terms, ``(2M+1) n^2 / stride``; the assembly evaluates every harmonic's factor at every node and, per
+wheel separation, interval products whose far harmonics are interpolated (:mod:`.far_harmonics`), so that
+its cost grows as ``K (2M+1)`` per separation; each node also costs its ``n x n`` Bloch matrix.  ``K``
+grows about in proportion to the harmonics per bay and as ``n^0.4`` with the bays; separations other than
+0 add the nodes that follow ``exp(i g' d)`` out to the cross-wheel reach.  The constants were fitted to
+``python benchmarks/track.py --cells 1 2 5 10 20 --cell-harmonics 20``, ``--cells 1 2 --cell-harmonics
+120``, ``--cells 10 --cell-harmonics 120``, ``--cells 10 --cell-harmonics 30`` and ``--cells 2 5 10
+--cell-wheels 4`` on a 2-core machine (``docs/track.md``); with the rule's nodes known the time is within a
+factor of 1.7 of those runs, and with the nodes estimated time and peak memory are within 2.5.  Pure Python: the scenario check calls it.
 """
 
 from __future__ import annotations
@@ -18,21 +20,26 @@ from typing import NamedTuple, Sequence
 
 __all__ = ["CellCost", "cell_cost"]
 
-#: Seconds per complex multiply-add of the assembly, per support-term product of the rule's proxies, and per
-#: integrand evaluation of the rule.
-ASSEMBLY_S = 1.77e-10
-PROXY_S = 1.4e-9
-RULE_S = 4.4e-7
-#: Nodes of the rule per harmonic per bay, times bays^0.6.
-NODES_PER_HARMONIC = 240.0
-NODES_BAYS_EXPONENT = 0.6
+#: Seconds per checked harmonic's support term of the rule (per node, harmonic and n^2), per node, harmonic
+#: and separation of the assembly, per node, and per node and n^2 (the Bloch matrix).
+PROXY_S = 6.2e-9
+ASSEMBLY_S = 2.65e-8
+NODE_S = 4.4e-5
+BLOCH_S = 1.65e-6
+#: Nodes of the rule per harmonic per bay, times bays^0.4.
+NODES_PER_HARMONIC = 225.0
+NODES_BAYS_EXPONENT = 0.4
 #: Nodes per oscillation of exp(i g' d) over the cross-wheel reach (separations other than 0).
 NODES_PER_OSCILLATION = 17.5
-#: The rule's bisection holds about this many levels' integrals of every proxy entry at once; the assembly
-#: about this many arrays of its chunk's factors.
-RULE_LEVELS_HELD = 1.7
-ASSEMBLY_ARRAYS = 3.6
-_CHUNK = 256  # nodes per chunk of the assembly (components.cell_moving_load.separation_blocks)
+#: The assembly's intervals (components.cell_moving_load): at most this many nodes, about this many near
+#: harmonics plus 8 per bay, about this many arrays of their nodes by the harmonics and by the near ones.
+INTERVAL_NODES = 2048
+NEAR_HARMONICS = 64
+INTERVAL_ARRAYS = 5
+NEAR_ARRAYS = 4
+#: The rule's bisection holds about this many levels' integrals of every proxy entry at once.
+RULE_LEVELS_HELD = 1.0
+_STRIDE_BAYS = 2
 _GL_ORDER = 8
 _CROSS_HARMONICS = 120  # of components.cell_moving_load
 
@@ -65,10 +72,14 @@ def cell_cost(bays: int, harmonics: int, length_m: float, offsets_m: Sequence[fl
     reach = 2 * math.pi / length_m * (max(M, _CROSS_HARMONICS * n) + 4 * n)
     nodes = NODES_PER_HARMONIC * (M / n) * n**NODES_BAYS_EXPONENT
     nodes += NODES_PER_OSCILLATION * reach * far / (2 * math.pi)
-    seconds = (ASSEMBLY_S * nodes * n * nh**2 * len(seps) + PROXY_S * nodes * nh * n**2
-               + RULE_S * nodes * nh)
-    proxies = (2 * nh - 1) * len(seps) + nh
+    stride = max(1, n // _STRIDE_BAYS)
+    seconds = nodes * (PROXY_S * nh * n**2 / stride + ASSEMBLY_S * nh * len(seps) + NODE_S + BLOCH_S * n**2)
     wheels = len(offsets_m)
     matrices = 16.0 * (wheels * nh) ** 2 + 2 * 16.0 * (wheels * 2 * M) ** 2
-    memory = (RULE_LEVELS_HELD * nodes / _GL_ORDER * proxies + ASSEMBLY_ARRAYS * _CHUNK * nh * n) * 16.0 + matrices
+    interval = min(nodes, INTERVAL_NODES)
+    near = min(nh, NEAR_HARMONICS + 8 * n)
+    checked = nh // stride + 1
+    proxies = 2 * checked * len(seps) + checked
+    memory = 16.0 * (RULE_LEVELS_HELD * nodes / _GL_ORDER * proxies
+                     + interval * (INTERVAL_ARRAYS * nh + NEAR_ARRAYS * near * n)) + matrices
     return CellCost(float(seconds), float(memory))

@@ -61,14 +61,15 @@ def test_a_scattered_cell_keeps_its_length_and_its_spread():
 
 
 def test_the_cost_estimate_grows_as_the_assembly_and_the_rule_do():
-    from railrough.components.cell_cost import ASSEMBLY_S, cell_cost
+    from railrough.components.cell_cost import ASSEMBLY_S, NODES_BAYS_EXPONENT, NODES_PER_HARMONIC, cell_cost
 
     one = cell_cost(10, 200, 6.0)
-    # twice the bays at the same harmonics per bay: between the rule's growth, K (2M+1), about 2 * 2^0.6 * 2
-    # fold, and the assembly's, K n (2M+1)^2, about 2^0.6 * 2 * 4 fold
+    # twice the bays at the same harmonics per bay: 2^0.4 times the nodes, each costing between twice (the
+    # assembly's K (2M+1)) and four times (the rule's K (2M+1) n^2 / stride, stride n/2) as much
     two = cell_cost(20, 400, 12.0)
-    assert 4 * 2**0.6 < two.seconds / one.seconds < 8 * 2**0.6 * 1.01
+    grow = 2**NODES_BAYS_EXPONENT
+    assert 2 * grow < two.seconds / one.seconds < 4 * grow * 1.01
     # every distinct separation is one more assembly: the Class 87's nine cost more than nine times one wheel's
     four = cell_cost(10, 200, 6.0, (0.0, 3.3, 10.0, 13.3))
-    assert four.seconds > 9 * ASSEMBLY_S * 240 * 20 * 10**0.6 * 10 * 401**2
+    assert four.seconds > 9 * ASSEMBLY_S * NODES_PER_HARMONIC * 20 * 10**NODES_BAYS_EXPONENT * 401
     assert four.memory > one.memory
