@@ -285,7 +285,8 @@ MUTANTS = (
     Mutant("a cell's column m = 0 takes the phases unconjugated", "components/cell_moving_load.py",
            "* self.E.conj()).sum(axis=1)", "* self.E).sum(axis=1)", ("tests/unit/test_cell_moving_load.py",)),
     Mutant("the cell's rule checks every 4n-th harmonic", "components/cell_moving_load.py",
-           "return max(1, bays // _STRIDE_BAYS)", "return max(1, 4 * bays)", ("tests/unit/test_cell_moving_load.py",)),
+           "return int(max(1, min(bays // _STRIDE_BAYS, _STRIDE)))", "return max(1, 4 * bays)",
+           ("tests/unit/test_cell_moving_load.py",)),
 )
 
 

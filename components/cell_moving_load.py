@@ -35,8 +35,9 @@ terms at ``D_0 -> 0`` cancel (:mod:`.moving_load_reference` does the same for on
 Quadrature as in :mod:`.moving_load_reference`: adaptive Gauss-Legendre panels (initially one harmonic
 spacing ``2 pi / Lc`` wide), a breakpoint where the Doppler frequency changes sign, the tails mapped,
 cross-wheel integrands tapered beyond a reach.  The bisection checks the diagonal and first off-diagonal
-entries of every ``n/2``-th harmonic: the sharp features are those of ``W``, common to all harmonics, and
-every window of a few bay harmonics still holds about 16 checked ones.  The assembly sums the nodes
+entries of every third harmonic (every second on 4-5 bays, each one on 1-3): the sharp features are those
+of ``W``, common to all harmonics, and the error of the matrices grows with the stride of the checked
+harmonics, not with the bays (``benchmarks/cell_rule.py``).  The assembly sums the nodes
 interval by interval, the harmonics far from an interval's features interpolated from 12 Chebyshev points
 (:mod:`.far_harmonics`), so that the product of an interval has an inner dimension ``12 n`` rather than
 ``n`` times its nodes.  For
@@ -70,8 +71,9 @@ _CROSS_HARMONICS = 120
 _TAPER = 0.25
 # The smallest scale an entry is held to, relative to the point receptance's largest (build_rule).
 _FLOOR = 1e-4
-# The rule checks every (bays // _STRIDE_BAYS)-th harmonic of the cell (_checked).
+# The rule checks every (bays // _STRIDE_BAYS)-th harmonic of the cell, at most every _STRIDE-th (_checked).
 _STRIDE_BAYS = 2
+_STRIDE = 3
 # Initial panels per harmonic spacing 2 pi / Lc.
 _PANELS_PER_HARMONIC = 1
 
@@ -289,7 +291,7 @@ def _proxy(model, cell, gp, omega0, speed, m, separations, harmonics, stride=1):
 
 
 def _proxy_stride(bays: int) -> int:
-    return max(1, bays // _STRIDE_BAYS)
+    return int(max(1, min(bays // _STRIDE_BAYS, _STRIDE)))
 
 
 def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omega0: float = 0.0,

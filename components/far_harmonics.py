@@ -115,7 +115,8 @@ def add_support(out: list[np.ndarray], s: FarSplit, E: np.ndarray, W: np.ndarray
         v = np.matmul(dx, hw)  # (K, |N|, n): dX h W
         t = (s.basis.T @ v.reshape(K, len(N) * n)).reshape(r, len(N), n).transpose(1, 0, 2).reshape(len(N), r * n)
         acc[N, :] += t @ yh
-        acc[np.ix_(N, N)] += v.transpose(1, 0, 2).reshape(len(N), K * n) @ dy.transpose(0, 2, 1).reshape(K * n, len(N))
         u = np.matmul(hw, dy.transpose(0, 2, 1))  # (K, n, |N|): h W dY
+        dxt = s.correction.T[:, :, None] * E.conj()[N][:, None, :]  # (|N|, K, n): dX in the order of the product
+        acc[np.ix_(N, N)] += dxt.reshape(len(N), K * n) @ u.reshape(K * n, len(N))
         g = (s.basis.T @ u.reshape(K, n * len(N))).reshape(r * n, len(N))
         acc[:, N] += xh @ g
