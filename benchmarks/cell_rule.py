@@ -14,6 +14,12 @@ reference rule built at 1e-10 with every harmonic checked and the nodes summed o
 2. the assembly on the first rule with the far harmonics of each interval interpolated
    (railrough.components.far_harmonics), against the same nodes summed one by one: times, their ratio,
    and the largest difference of the two.
+
+With ``--refinement``, instead, for one wheel: where the rule's nodes lie (how many above 200 rad/m), and
+the nodes of the rule with a floor of 1e-1 instead of 1e-4 on the checked entries' scale and with 16-point
+panels instead of 8:
+
+    python benchmarks/cell_rule.py --per-bay 120 --refinement
 """
 
 from __future__ import annotations
@@ -45,15 +51,29 @@ class _Setting:
             setattr(cm, k, v)
 
 
+def refinement(model, cell, speed, M) -> None:
+    print(f"{cell.bays} bays, {M} harmonics, {speed:g} m/s, one wheel, tol 1e-7")
+    for name, values in (("as built", {}), ("floor 1e-1", {"_FLOOR": 1e-1}), ("16-point panels", {"_GL_ORDER": 16})):
+        with _Setting(**values):
+            t0 = time.perf_counter()
+            g = cm.build_rule(model, cell, speed, M, 0.0, (0.0,), 1e-7).nodes
+        print(f"   {name:16s} {len(g):7d} nodes, {np.count_nonzero(g > 200.0):7d} above 200 rad/m "
+              f"({time.perf_counter() - t0:.1f} s)")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bays", type=int, default=5)
     ap.add_argument("--per-bay", type=int, default=20, help="harmonics per bay")
     ap.add_argument("--speed", type=float, default=40.0)
+    ap.add_argument("--refinement", action="store_true", help="where the nodes lie (see above)")
     args = ap.parse_args()
     n, M, c = args.bays, args.bays * args.per_bay, args.speed
     model = TrackModel.from_parameters(load_parameters())
     cell = Cell.scattered(n, 0.6, 0.05, seed=1)
+    if args.refinement:
+        refinement(model, cell, c, M)
+        return
     seps = (0.0, -1.37, 1.37)
     print(f"{n} bays, {M} harmonics ({0.6 / args.per_bay * 100:.3g} cm), {c:g} m/s, wheels 1.37 m apart, tol 1e-7")
     t0 = time.perf_counter()
