@@ -115,7 +115,7 @@ def case(wheels: int, harmonics: int, speed: float, repeat: int, updates: int) -
         fast.solve_unfactorised(r)
     t_dense = (time.perf_counter() - t0) / n_dense
     print(f"3. roughness update: {t_lu * 1e3:8.3f} ms   baseline (dense solve, no reuse) "
-          f"{t_dense * 1e3:8.3f} ms   speed-up x{t_dense / t_lu:6.1f}   (system size {fast.matrix.shape[0]})")
+          f"{t_dense * 1e3:8.3f} ms   speed-up x{t_dense / t_lu:6.1f}   (system size {fast.system_matrix().shape[0]})")
 
 
 def _block(params, interaction) -> float:

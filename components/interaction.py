@@ -191,17 +191,26 @@ class WheelTrackInteraction:
         keep = m != 0
         self._m = m
         self._keep = keep
-        sub = A[:, :, keep][:, :, :, keep]  # (W, W, 2M, 2M)
-        n = keep.sum()
-        S = sub.transpose(0, 2, 1, 3).reshape(nw * n, nw * n).copy()
-        mp = m[keep]
+        # Factorised in place: the receptances and one matrix of the system are all it holds.
+        self._lu = lu_factor(self.system_matrix(), overwrite_a=True)
+        # Parametric excitation of a unit static load on each wheel w, through the m = 0 column.
+        n = int(keep.sum())
+        self._rhs_unit_load = -A[:, :, keep, M].transpose(1, 0, 2).reshape(nw, nw * n)
+
+    def system_matrix(self) -> np.ndarray:
+        """The matrix of the harmonic balance (W 2M, W 2M): the receptances of harmonics ``m != 0`` between
+        the wheels, with each wheel's contact spring and inverse wheel receptance on the diagonal."""
+        A, keep = self.receptances, self._keep
+        nw, n = len(self.offsets), int(keep.sum())
+        S = np.empty((nw * n, nw * n), dtype=complex)
+        for v in range(nw):
+            for w in range(nw):
+                S[v * n:(v + 1) * n, w * n:(w + 1) * n] = A[v, w][np.ix_(keep, keep)]
+        mp = self._m[keep]
         own = 1.0 / self.params.contact.stiffness_N_m \
             - 1.0 / (self.params.wheel.mass_kg * (mp * self.omega_s) ** 2)
         S[np.arange(nw * n), np.arange(nw * n)] += np.tile(own, nw)
-        self.matrix = S
-        self._lu = lu_factor(S)
-        # Parametric excitation of a unit static load on each wheel w, through the m = 0 column.
-        self._rhs_unit_load = -A[:, :, keep, M].transpose(1, 0, 2).reshape(nw, nw * n)
+        return S
 
     # ------------------------------------------------------------ solve
     def roughness_harmonics(self, roughness: np.ndarray) -> np.ndarray:
@@ -247,7 +256,7 @@ class WheelTrackInteraction:
     def solve_unfactorised(self, roughness: np.ndarray | None = None, static_load=None) -> InteractionResult:
         """The same solution by a fresh dense solve (reference for benchmarks and tests)."""
         loads = self.static_loads(static_load)
-        return self._result(np.linalg.solve(self.matrix, self._rhs(roughness, loads)), loads)
+        return self._result(np.linalg.solve(self.system_matrix(), self._rhs(roughness, loads)), loads)
 
     def _rhs(self, roughness, loads) -> np.ndarray:
         """Parametric excitation plus, if given, the roughness harmonics under each wheel."""
