@@ -78,11 +78,14 @@ def cell_cost(bays: int, harmonics: int, length_m: float, offsets_m: Sequence[fl
     stride = max(1, min(n // _STRIDE_BAYS, _STRIDE))
     seconds = nodes * (PROXY_S * nh * n**2 / stride + ASSEMBLY_S * nh * len(seps) + NODE_S + BLOCH_S * n**2)
     wheels = len(offsets_m)
-    matrices = 16.0 * (wheels * nh) ** 2 + 2 * 16.0 * (wheels * 2 * M) ** 2
+    receptances = 16.0 * (wheels * nh) ** 2
     interval = min(nodes, INTERVAL_NODES)
     near = min(nh, NEAR_HARMONICS + 8 * n)
     checked = nh // stride + 1
     proxies = 2 * checked * len(seps) + checked
-    memory = 16.0 * (RULE_LEVELS_HELD * nodes / _GL_ORDER * proxies
-                     + interval * (INTERVAL_ARRAYS * nh + NEAR_ARRAYS * near * n)) + matrices
+    work = 16.0 * (RULE_LEVELS_HELD * nodes / _GL_ORDER * proxies
+                   + interval * (INTERVAL_ARRAYS * nh + NEAR_ARRAYS * near * n))
+    # While built: the work, a block per separation and the receptances; then the receptances and the
+    # system matrix factorised in place (components.interaction).
+    memory = max(work + 16.0 * len(seps) * nh**2, 16.0 * (wheels * 2 * M) ** 2) + receptances
     return CellCost(float(seconds), float(memory))
