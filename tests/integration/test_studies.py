@@ -1,6 +1,8 @@
 """Studies beyond the paper: ``speed-spread`` (a spread of speeds blurs frequency-fixed growth, not
 wavelength-fixed) and ``sleeper-ripples`` (the ripples before the sleeper are converged)."""
 
+import csv
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -216,6 +218,10 @@ def test_the_hanging_sleeper_files_hold_the_runs(hanging, tmp_path):
     paths = hs.make(out, params, **kwargs)  # the operators from the fixture's cache
     assert [p.name for p in paths] == ["hanging_sleeper_bays.csv", "hanging_sleeper_bands.csv", "hanging_sleeper.png"]
     rows = np.loadtxt(paths[0], delimiter=",", comments="#", skiprows=1)
+    for path in paths[:2]:  # a CSV reader finds one name per column, the note after them included
+        with open(path, newline="") as f:
+            names, first = next(csv.reader(f)), next(csv.reader(f))
+        assert len(names) == len(first), names
     for i, case in enumerate(hs.CASES):
         mine = rows[rows[:, 0] == i]
         np.testing.assert_array_equal(mine[:, 1], [1, 2, 3])
