@@ -74,6 +74,8 @@ _FLOOR = 1e-4
 # The rule checks every (bays // _STRIDE_BAYS)-th harmonic of the cell, at most every _STRIDE-th (_checked).
 _STRIDE_BAYS = 2
 _STRIDE = 3
+# A panel checks the harmonics within this many bay harmonics of zero on its initial panel (_Roots).
+_WINDOW = 8
 # Initial panels per harmonic spacing 2 pi / Lc.
 _PANELS_PER_HARMONIC = 1
 
@@ -266,13 +268,12 @@ def _quadratic_forms(f: _Factors, p: np.ndarray, m: np.ndarray) -> np.ndarray:
     return f.W.reshape(len(f.W), n * n) @ phases.T
 
 
-def _proxy(model, cell, gp, omega0, speed, m, separations, harmonics, stride=1):
-    """Integrands of the entries that refine the rule: for each separation the diagonal ``p = m`` and the
-    first off-diagonal ``p = m + 1`` of every ``stride``-th harmonic (:func:`_checked`) with the phase
-    ``exp(i g' d)``; last, those diagonals for ``d = 0``."""
+def _proxy(model, cell, gp, omega0, speed, m, separations, harmonics, dg, od):
+    """Integrands of the entries that refine the rule: for each separation the diagonals ``p = m`` of the
+    harmonics ``dg`` and the first off-diagonals ``(m + 1, m)`` of ``od`` (indices ``m + M``, :func:`_checked`)
+    with the phase ``exp(i g' d)``; last, those diagonals for ``d = 0``."""
     Lc = cell.length
-    dg, od = _checked(harmonics, stride)
-    rows = np.union1d(dg, od + 1)  # the harmonics the proxies involve, 0 among them
+    rows = np.union1d(np.union1d(dg, od + 1), [harmonics])  # the harmonics the proxies involve, and 0
     f = _factors(model, cell, gp, omega0, speed, m[rows])
     dg, od, up = (np.searchsorted(rows, i) for i in (dg, od, od + 1))  # positions among rows
     i0 = int(np.searchsorted(rows, harmonics))
@@ -288,6 +289,35 @@ def _proxy(model, cell, gp, omega0, speed, m, separations, harmonics, stride=1):
         ph = _separation_weight(gp, d, cell, harmonics)[:, None]
         cols += [ph * diag, ph * off]
     return np.concatenate(cols + [diag], axis=1)
+
+
+class _Roots:
+    """The initial panels of a rule and the window of checked harmonics of each (:func:`build_rule`)."""
+
+    def __init__(self, lo, hi, kind, tails, x, w, dk: float, reach: float, harmonics: int):
+        self.kinds = {}
+        for k in np.unique(kind):
+            on = kind == k
+            order = np.argsort(lo[on])
+            glo, ghi = (_map(lo[on][order], hi[on][order], kind[on][order], np.array([e]), np.ones(1),
+                             tails[kind[on][order]][:, None])[0][:, 0] for e in (-1.0, 1.0))
+            g0, g1 = np.minimum(glo, ghi), np.maximum(glo, ghi)
+            first = np.ceil(-reach - g1 / dk)
+            last = np.floor(reach - g0 / dk)
+            span = 2 * reach  # at least the window's width, inside the harmonics
+            first, last = np.minimum(first, np.maximum(last - span, -harmonics)), np.maximum(last, np.minimum(first + span, harmonics))
+            self.kinds[int(k)] = (lo[on][order], np.clip(first, -harmonics, harmonics).astype(int) + harmonics,
+                                  np.clip(last, -harmonics, harmonics).astype(int) + harmonics)
+
+    def window(self, lo, hi, kind):
+        """First and last checked harmonic (indices ``m + M``) of each panel, those of its root."""
+        a, b = np.empty(len(lo), dtype=int), np.empty(len(lo), dtype=int)
+        mid = 0.5 * (lo + hi)
+        for k, (starts, first, last) in self.kinds.items():
+            on = kind == k
+            r = np.clip(np.searchsorted(starts, mid[on], "right") - 1, 0, len(starts) - 1)
+            a[on], b[on] = first[r], last[r]
+        return a, b
 
 
 def _proxy_stride(bays: int) -> int:
@@ -315,13 +345,25 @@ def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omeg
     ncheck = width * len(seps)
     cross = np.repeat([d != 0 for d in seps], width)
 
+    # A panel checks the harmonics whose g' + 2 pi m / Lc comes within _WINDOW bay harmonics of zero on its
+    # initial panel (its root: a panel and its halves check the same entries); the others are 0 there.
+    roots = _Roots(lo, hi, kind, tails, x, w, 2 * np.pi / cell.length, _WINDOW * cell.bays, harmonics)
+    col_m = np.concatenate([np.concatenate([dg, od]) for _ in seps] + [dg])  # each column's harmonic (m + M)
+
     def integrate(lo_, hi_, kind_, panels=64):
-        out = np.empty((len(lo_), ncheck + len(dg)), dtype=complex)
+        out = np.zeros((len(lo_), ncheck + len(dg)), dtype=complex)
+        a, b = roots.window(lo_, hi_, kind_)
+        order = np.argsort(a, kind="stable")
         for i in range(0, len(lo_), panels):
-            sl = slice(i, i + panels)
+            sl = order[i:i + panels]
+            lo_w, hi_w = a[sl].min(), b[sl].max()
+            cols = np.flatnonzero((col_m >= lo_w) & (col_m <= hi_w))
             g, wt = _map(lo_[sl], hi_[sl], kind_[sl], x, w, tails[kind_[sl]][:, None])
-            vals = _proxy(model, cell, g.ravel(), omega0, speed, m, seps, harmonics, stride)
-            out[sl] = np.matmul(wt[:, None, :], vals.reshape(g.shape + (-1,)))[:, 0]
+            vals = _proxy(model, cell, g.ravel(), omega0, speed, m, seps, harmonics,
+                          dg[(dg >= lo_w) & (dg <= hi_w)], od[(od >= lo_w) & (od <= hi_w)])
+            ints = np.matmul(wt[:, None, :], vals.reshape(g.shape + (-1,)))[:, 0]
+            inside = (col_m[cols][None, :] >= a[sl][:, None]) & (col_m[cols][None, :] <= b[sl][:, None])
+            out[np.ix_(sl, cols)] = np.where(inside, ints, 0.0)
         return out
 
     # Each entry to tol of its own L1 scale, floored at a fraction of the point receptance's: an entry that

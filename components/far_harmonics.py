@@ -91,7 +91,8 @@ def split(nodes: np.ndarray, dinv: np.ndarray, inverse_at, r: int, eps: float) -
     basis = lagrange_basis(nodes, points)
     at_points = inverse_at(points)
     miss = dinv - basis @ at_points
-    near = np.flatnonzero(np.abs(miss).max(axis=0) > eps * np.abs(dinv).max(axis=0))
+    size2 = lambda a: (a.real * a.real + a.imag * a.imag).max(axis=0)  # noqa: E731 (|a|^2, cheaper than abs)
+    near = np.flatnonzero(size2(miss) > eps**2 * size2(dinv))
     return FarSplit(basis, at_points, near, miss[:, near])
 
 
