@@ -75,7 +75,7 @@ _FLOOR = 1e-4
 _STRIDE_BAYS = 2
 _STRIDE = 3
 # A panel checks the harmonics within this many bay harmonics of zero on its initial panel (_Roots).
-_WINDOW = 8
+_WINDOW = 16
 # Initial panels per harmonic spacing 2 pi / Lc.
 _PANELS_PER_HARMONIC = 1
 
@@ -304,10 +304,11 @@ class _Roots:
             g0, g1 = np.minimum(glo, ghi), np.maximum(glo, ghi)
             first = np.ceil(-reach - g1 / dk)
             last = np.floor(reach - g0 / dk)
-            span = 2 * reach  # at least the window's width, inside the harmonics
-            first, last = np.minimum(first, np.maximum(last - span, -harmonics)), np.maximum(last, np.minimum(first + span, harmonics))
-            self.kinds[int(k)] = (lo[on][order], np.clip(first, -harmonics, harmonics).astype(int) + harmonics,
-                                  np.clip(last, -harmonics, harmonics).astype(int) + harmonics)
+            # Beyond the harmonics (the tails, the cross-wheel reach) the window keeps its width inside them:
+            # the harmonics whose g_m comes nearest to zero.
+            span = np.minimum(last - first, 2 * harmonics)
+            first = np.clip(first, -harmonics, harmonics - span)
+            self.kinds[int(k)] = (lo[on][order], first.astype(int) + harmonics, (first + span).astype(int) + harmonics)
 
     def window(self, lo, hi, kind):
         """First and last checked harmonic (indices ``m + M``) of each panel, those of its root."""
@@ -422,7 +423,7 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
             warnings.warn(f"wavenumber quadrature did not reach tol = {tol:g} (speed {speed:g} m/s, "
                           f"{harmonics} harmonics of a {cell.bays}-bay cell)", RuntimeWarning, stacklevel=2)
     m = _harmonic_range(harmonics)
-    nh = len(m)
+    nh, n = len(m), cell.bays
     Lc = cell.length
     support = {d: np.zeros((nh, nh), dtype=complex) for d in seps}
     diag = {d: np.zeros(nh, dtype=complex) for d in seps}
@@ -431,8 +432,11 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
     reg00 = dict.fromkeys(seps, 0j)
     dk = 2 * np.pi / Lc
 
-    def inverse_at(t):
-        return inverse_stiffness(model, t, omega0 - t * speed, m * (model.spacing / Lc))
+    def inverse_at(t, harmonics=None):
+        mm = m if harmonics is None else m[harmonics]
+        return inverse_stiffness(model, t, omega0 - t * speed, mm * (model.spacing / Lc))
+
+    E = np.exp(2j * np.pi * np.outer(m, cell.supports) / Lc)
 
     acc = [support[d] for d in seps]
     groups = _intervals(rule.nodes, omega0 / speed, _INTERVAL_HARMONICS * dk, _INTERVAL_NODES)
@@ -443,13 +447,20 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
     batches += [few[i:i + _EXACT_NODES] for i in range(0, len(few), _EXACT_NODES)]
     for sl in batches:
         gp = rule.nodes[sl]
-        f = _factors(model, cell, gp, omega0, speed, m)
         hs = [rule.weights[sl] * _separation_weight(gp, d, cell, harmonics) for d in seps]
         if isinstance(sl, slice):
-            far_harmonics.add_support(acc, far_harmonics.split(gp, f.dinv, inverse_at, _POINTS, _FAR_EPS * tol),
-                                      f.E, f.W, hs)
-        else:
-            _add_support_exact(acc, f, hs)
+            s = far_harmonics.split(gp, inverse_at, _POINTS, _FAR_EPS * tol)
+            f = _factors(model, cell, gp, omega0, speed, m[np.union1d(s.near, [harmonics])])
+            far_harmonics.add_support(acc, s, E, f.W, hs)
+            for d, h in zip(seps, hs):
+                sums = far_harmonics.weighted_sums(s, np.column_stack([h, h[:, None] * f.col0, h[:, None] * f.row0]))
+                diag[d] += sums[:, 0]
+                column[d] += (sums[:, 1:1 + n] * E.conj()).sum(axis=1)
+                row[d] += (sums[:, 1 + n:] * E).sum(axis=1)
+                reg00[d] += np.dot(h, f.reg0)
+            continue
+        f = _factors(model, cell, gp, omega0, speed, m)
+        _add_support_exact(acc, f, hs)
         for d, h in zip(seps, hs):
             column[d] += f.column_sum(h)
             row[d] += f.row_sum(h)

@@ -15,7 +15,7 @@ form: Berrut and Trefethen, SIAM Review 46 (2004) 501-517) the far-far part of `
     sum_ab (conj(e_p) / D_p(t_a))^T [sum_k h_k Lambda[k, a] Lambda[k, b] W_k] (e_m / D_m(t_b)),
 
 a product of inner dimension ``r n`` in place of ``K n``.  A harmonic is *far* where its interpolant
-matches ``1/D_p`` at every node of the interval to ``eps`` of its largest value there (checked, not
+matches ``1/D_p`` across the interval to ``eps`` of its largest value there (checked at ``4 r`` points, not
 assumed); the others (*near*) keep their exact values: ``X = X_int + dX`` with ``dX`` nonzero only in
 the near harmonics, and
 
@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["chebyshev_points", "lagrange_basis", "FarSplit", "split", "add_support"]
+__all__ = ["chebyshev_points", "lagrange_basis", "FarSplit", "split", "weighted_sums", "add_support"]
 
 
 def chebyshev_points(lo: float, hi: float, r: int) -> np.ndarray:
@@ -83,17 +83,34 @@ class FarSplit:
     correction: np.ndarray
 
 
-def split(nodes: np.ndarray, dinv: np.ndarray, inverse_at, r: int, eps: float) -> FarSplit:
-    """Interpolate ``dinv`` (K, 2M+1), ``1/D_m`` at ``nodes`` (K,), from ``r`` Chebyshev points of the
-    nodes' span; ``inverse_at(t)`` gives ``1/D_m`` at points ``t`` (r,) as (r, 2M+1).  A harmonic is near
-    where the interpolant misses by more than ``eps`` of its largest magnitude at the nodes."""
-    points = chebyshev_points(nodes.min(), nodes.max(), r)
+def split(nodes: np.ndarray, inverse_at, r: int, eps: float, samples: int = 4) -> FarSplit:
+    """Interpolate ``1/D_m`` over the span of ``nodes`` (K,) from ``r`` Chebyshev points;
+    ``inverse_at(t, harmonics=None)`` gives ``1/D_m`` at points ``t`` for every harmonic, (len(t), 2M+1), or
+    for the given indices only.  A harmonic is near where the interpolant misses by more than ``eps`` of its
+    largest magnitude, at ``samples * r`` Chebyshev points of the first kind across the span: the error of
+    the interpolant of an analytic function equioscillates about like ``T_r`` (Trefethen 2013, Ch. 8), so
+    these points take its size.  The near harmonics are then evaluated at every node."""
+    lo, hi = nodes.min(), nodes.max()
+    points = chebyshev_points(lo, hi, r)
     basis = lagrange_basis(nodes, points)
     at_points = inverse_at(points)
-    miss = dinv - basis @ at_points
+    q = samples * r
+    check = 0.5 * (lo + hi) - 0.5 * (hi - lo) * np.cos(np.pi * (np.arange(q) + 0.5) / q)
+    exact = inverse_at(check)
+    miss = exact - lagrange_basis(check, points) @ at_points
     size2 = lambda a: (a.real * a.real + a.imag * a.imag).max(axis=0)  # noqa: E731 (|a|^2, cheaper than abs)
-    near = np.flatnonzero(size2(miss) > eps**2 * size2(dinv))
-    return FarSplit(basis, at_points, near, miss[:, near])
+    near = np.flatnonzero(size2(miss) > eps**2 * size2(exact))
+    correction = inverse_at(nodes, near) - basis @ at_points[:, near] if len(near) else np.zeros((len(nodes), 0))
+    return FarSplit(basis, at_points, near, correction)
+
+
+def weighted_sums(s: FarSplit, values: np.ndarray) -> np.ndarray:
+    """``sum_k (1/D_m(g'_k)) values[k, c]`` for every harmonic (2M+1, C), from the interpolant and the near
+    harmonics' corrections; ``values`` (K, C)."""
+    out = s.at_points.T @ (s.basis.T @ values)
+    if len(s.near):
+        out[s.near] += s.correction.T @ values
+    return out
 
 
 def add_support(out: list[np.ndarray], s: FarSplit, E: np.ndarray, W: np.ndarray, weights: list[np.ndarray]) -> None:

@@ -33,8 +33,9 @@ def _case(seed=3, K=300, nh=23, n=3, r=12):
     rng = np.random.default_rng(seed)
     nodes = np.sort(rng.uniform(2.0, 5.0, K))
     poles = np.linspace(-30, 30, nh) + 0.05j  # those within a few units of [2, 5] are near
-    def inverse_at(t):
-        return 1.0 / (t[:, None] - poles[None, :])
+    def inverse_at(t, harmonics=None):
+        z = poles if harmonics is None else poles[harmonics]
+        return 1.0 / (t[:, None] - z[None, :])
     E = np.exp(2j * np.pi * rng.uniform(size=(nh, n)))
     W = rng.normal(size=(K, n, n)) + 1j * rng.normal(size=(K, n, n))
     weights = [rng.uniform(size=K) * np.exp(1j * nodes * d) for d in (0.0, 1.37)]
@@ -50,7 +51,7 @@ def _direct(dinv, E, W, h):
 def test_the_interval_sum_equals_the_node_by_node_sum():
     nodes, inverse_at, E, W, weights, poles, r = _case()
     dinv = inverse_at(nodes)
-    s = fh.split(nodes, dinv, inverse_at, r, 1e-10)
+    s = fh.split(nodes, inverse_at, r, 1e-10)
     close = np.flatnonzero((poles.real > -1) & (poles.real < 8))
     assert set(close) <= set(s.near) and len(s.near) < len(poles) / 2
     out = [np.zeros((len(poles),) * 2, dtype=complex) for _ in weights]
@@ -60,13 +61,16 @@ def test_the_interval_sum_equals_the_node_by_node_sum():
         scale = np.einsum("k,kp,km->pm", np.abs(h), np.abs(dinv), np.abs(dinv)) * np.abs(W).max() * 9
         assert np.abs(got - want).max() < 1e-9 * np.abs(want).max()
         assert (np.abs(got - want) <= 1e-8 * scale).all()  # every entry to its own size, the far ones too
+    # the sums of 1/D_m times node values, from the interpolant and the corrections
+    values = np.column_stack([weights[0], nodes**2])
+    np.testing.assert_allclose(fh.weighted_sums(s, values), dinv.T @ values, rtol=1e-8)
 
 
 @pytest.mark.parametrize("eps", [1e-4, 1e-8])
 def test_the_error_follows_eps(eps):
     nodes, inverse_at, E, W, weights, poles, r = _case(r=20)
     dinv = inverse_at(nodes)
-    s = fh.split(nodes, dinv, inverse_at, r, eps)
+    s = fh.split(nodes, inverse_at, r, eps)
     out = [np.zeros((len(poles),) * 2, dtype=complex)]
     fh.add_support(out, s, E, W, weights[:1])
     want = _direct(dinv, E, W, weights[0])
