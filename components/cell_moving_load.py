@@ -111,18 +111,32 @@ def _bernoulli_polynomials(r: np.ndarray, terms: int = _SERIES) -> np.ndarray:
     return out
 
 
-def _phi(u: np.ndarray, delta: np.ndarray, Lc: float, series: np.ndarray) -> np.ndarray:
+def _exp_separations(zb: np.ndarray, delta: np.ndarray, Lc: float, parts) -> np.ndarray:
+    """``exp(z Delta / Lc)`` (K, n, n) for ``zb`` (K, 1, 1).  With ``parts = (row, col, wrap)``,
+    ``Delta / Lc = row_j + col_j' + wrap_jj'`` (``wrap`` 0 or 1): ``2 n + 1`` exponentials per node, not ``n^2``,
+    where no factor leaves the range of floating point (``|Re z| < 300``)."""
+    if parts is None or np.abs(zb.real).max(initial=0.0) >= 300.0:
+        return np.exp(zb * (delta / Lc))
+    row, col, wrap = parts
+    z = zb[:, 0, :]  # (K, 1)
+    out = np.exp(z * row)[:, :, None] * np.exp(z * col)[:, None, :]
+    out[:, wrap] *= np.exp(z)
+    return out
+
+
+def _phi(u: np.ndarray, delta: np.ndarray, Lc: float, series: np.ndarray, parts=None) -> np.ndarray:
     """``phi(u) = i exp(i u Delta) / (1 - exp(i u Lc)) + 1 / (Lc u)``, regular at ``u = 0``.
 
     With ``z = i u Lc`` and ``r = Delta / Lc``: ``phi = (i/z) [1 - z exp(z r) / (exp(z) - 1)]
     = -i sum_{k>=1} B_k(r) z^(k-1) / k!`` (the generating function of the Bernoulli polynomials), summed
     where ``|z| < 1`` and taken in closed form elsewhere.  ``u`` (K,), ``delta`` (n, n), ``series`` the
-    ``B_k(r)/k!`` of ``delta`` (:func:`_bernoulli_polynomials`); returns (K, n, n).
+    ``B_k(r)/k!`` of ``delta`` (:func:`_bernoulli_polynomials`), ``parts`` the sum ``delta`` is made of
+    (:func:`_exp_separations`); returns (K, n, n).
     """
     z = (1j * Lc * u)[:, None, None]
     small = np.abs(z[:, 0, 0]) < 1.0
     zb = np.where(small[:, None, None], 1.0, z)
-    out = (1j / zb) * (1.0 - zb * np.exp(zb * (delta / Lc)) / np.expm1(zb))
+    out = (1j / zb) * (1.0 - zb * _exp_separations(zb, delta, Lc, parts) / np.expm1(zb))
     if small.any():  # the series where the closed form cancels
         zs = z[small]
         total = np.zeros(np.broadcast_shapes(zs.shape, delta.shape), dtype=complex)
@@ -139,16 +153,20 @@ def _separations(cell: Cell):
     x = cell.supports
     delta = np.mod(x[:, None] - x[None, :], Lc)
     rest = Lc - delta
-    return delta, rest, _bernoulli_polynomials(delta / Lc), _bernoulli_polynomials(rest / Lc)
+    # x ascending: Delta / Lc = (x_j - x_j') / Lc + [j < j'], (Lc - Delta) / Lc = (x_j' - x_j) / Lc + [j >= j']
+    upper = np.triu(np.ones((len(x), len(x)), dtype=bool), 1)
+    parts = ((x / Lc, -x / Lc, upper), (-x / Lc, x / Lc, ~upper))
+    return delta, rest, _bernoulli_polynomials(delta / Lc), _bernoulli_polynomials(rest / Lc), parts
 
 
 def _remainder_terms(model: TrackModel, cell: Cell, gp: np.ndarray, omega: np.ndarray) -> np.ndarray:
     A, beta = model.beam_poles(omega)  # (2, K)
     Lc = cell.length
-    delta, rest, s_delta, s_rest = _separations(cell)
+    delta, rest, s_delta, s_rest, (p_delta, p_rest) = _separations(cell)
     out = np.zeros(gp.shape + delta.shape, dtype=complex)
     for Ab, bb in zip(A, beta):
-        out += (Ab / (2 * bb))[:, None, None] * (_phi(bb - gp, delta, Lc, s_delta) + _phi(bb + gp, rest, Lc, s_rest))
+        out += (Ab / (2 * bb))[:, None, None] * (_phi(bb - gp, delta, Lc, s_delta, p_delta)
+                                                 + _phi(bb + gp, rest, Lc, s_rest, p_rest))
     return out
 
 
