@@ -288,6 +288,12 @@ MUTANTS = (
     Mutant("the cell's rule checks every 4n-th harmonic", "components/cell_moving_load.py",
            "return int(max(1, min(bays // _STRIDE_BAYS, _STRIDE)))", "return max(1, 4 * bays)",
            ("tests/unit/test_cell_moving_load.py",)),
+    Mutant("a panel's window of checked harmonics shrinks beyond the harmonics", "components/cell_moving_load.py",
+           "first = np.clip(first, -harmonics, harmonics - span)", "first = np.clip(first, -harmonics, harmonics)",
+           ("tests/unit/test_cell_moving_load.py",)),
+    Mutant("the separations behind a support wrap like those ahead", "components/cell_moving_load.py",
+           "parts = ((x / Lc, -x / Lc, upper), (-x / Lc, x / Lc, ~upper))",
+           "parts = ((x / Lc, -x / Lc, upper), (-x / Lc, x / Lc, upper))", ("tests/unit/test_cell_moving_load.py",)),
 )
 
 
