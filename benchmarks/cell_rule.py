@@ -8,8 +8,9 @@ reference rule built at 1e-10 with every harmonic checked and the nodes summed o
 (railrough.components.cell_moving_load), all in the same run, prints:
 
 1. the rule as the matrices are built (every third harmonic checked on 6 bays or more, every second on
-   4-5; first panels one harmonic spacing wide) and its variants: every harmonic checked with panels a
-   quarter spacing wide (the earlier rule), every n/2-th, n-th and 2n-th harmonic checked; for each the time of the rule, its nodes and the largest
+   4-5, on each panel those within 8 bay harmonics of zero; first panels one harmonic spacing wide) and
+   its variants: every harmonic checked everywhere with panels a quarter spacing wide (the earlier rule),
+   the checked harmonics on every panel (no window), every n/2-th, n-th and 2n-th harmonic checked; for each the time of the rule, its nodes and the largest
    difference of the matrices from the reference, relative to their largest entry;
 2. the assembly on the first rule with the far harmonics of each interval interpolated
    (railrough.components.far_harmonics), against the same nodes summed one by one: times, their ratio,
@@ -89,7 +90,9 @@ def main():
     print("1. the rule")
     big = {"_STRIDE": 10**9}
     variants = [(f"every {cm._proxy_stride(n)}. harmonic, panels 2 pi/Lc (as built)", {}),
-                ("every harmonic, panels 2 pi/(4 Lc) (earlier)", {"_STRIDE_BAYS": 10**9, "_PANELS_PER_HARMONIC": 4}),
+                ("every harmonic, panels 2 pi/(4 Lc) (earlier)", {"_STRIDE_BAYS": 10**9, "_PANELS_PER_HARMONIC": 4,
+                                                                   "_WINDOW": 10**9}),
+                ("no window: every checked harmonic on every panel", {"_WINDOW": 10**9}),
                 ("every n/2-th harmonic", {"_STRIDE_BAYS": 2, **big}),
                 ("every n-th harmonic", {"_STRIDE_BAYS": 1, **big}),
                 ("every 2n-th harmonic", {"_STRIDE_BAYS": 0.5, **big})]
