@@ -1,17 +1,17 @@
 """What the moving loads of a cell of several bays cost, estimated before they are computed.
 
-The matrices of :mod:`.cell_moving_load` are sums over the ``K`` nodes of one wavenumber rule.  The
-rule's bisection evaluates, per node, the factors of the checked harmonics (every ``n/2``-th, at most
-every third) and their support terms, ``(2M+1) n^2 / stride``; the assembly evaluates every harmonic's
-factor at every node and, per wheel separation, interval products whose far harmonics are interpolated
-(:mod:`.far_harmonics`), so that its cost grows as ``K (2M+1)`` per separation; each node also costs its
-``n x n`` Bloch matrix.  ``K`` grows about as the harmonics per bay to the power 1.14 and as ``n^0.41``
-with the bays; separations other than 0 add the nodes that follow ``exp(i g' d)`` out to the cross-wheel
-reach.  The constants were fitted to ``python benchmarks/track.py --cells 1 2 5 10 20 --cell-harmonics
-20``, ``--cells 1 2 --cell-harmonics 120``, ``--cells 10 --cell-harmonics 120``, ``--cells 10
---cell-harmonics 30`` and ``--cells 2 5 10 --cell-wheels 4`` on a 2-core machine (``docs/track.md``): with
-the rule's nodes known the time is within a factor of 1.8 of those runs; with the nodes estimated, time
-and peak memory are within 2.5.  Pure Python: the scenario check calls it.
+The matrices of :mod:`.cell_moving_load` are sums over the ``K`` nodes of one wavenumber rule.  Per node
+and separation, the rule's bisection evaluates the checked harmonics near the node and the assembly every
+harmonic at its interval's Chebyshev points and the near ones at the node: about ``2M+1`` each; each node
+also costs its ``n x n`` Bloch matrix; each interval of 2,048 nodes adds a far-far product of
+``(2M+1)^2 12 n`` multiply-adds per separation (:mod:`.far_harmonics`).  ``K`` grows about as the
+harmonics per bay to the power 1.14 and as ``n^0.41`` with the bays; separations other than 0 need the
+nodes that follow ``exp(i g' d)`` out to the cross-wheel reach, most of them shared with the harmonics'
+own.  The constants were fitted to ``python benchmarks/track.py --cells 1 2 5 10 20 --cell-harmonics
+20``, ``--cells 1 2 --cell-harmonics 120``, ``--cells 10 --cell-harmonics 120`` (one and four wheels),
+``--cells 10 --cell-harmonics 30`` and ``--cells 2 5 10 --cell-wheels 4`` on a 2-core machine
+(``docs/track.md``): time and peak memory are within a factor of 2.5 of those runs (time 0.69-1.36,
+memory 0.49-1.93).  Pure Python: the scenario check calls it.
 """
 
 from __future__ import annotations
@@ -21,18 +21,22 @@ from typing import NamedTuple, Sequence
 
 __all__ = ["CellCost", "cell_cost"]
 
-#: Seconds per checked harmonic's support term of the rule (per node, harmonic and n^2), per node, harmonic
-#: and separation of the assembly, per node, and per node and n^2 (the Bloch matrix).
-PROXY_S = 2.6e-9
-ASSEMBLY_S = 2.7e-8
-NODE_S = 3.7e-5
-BLOCH_S = 1.25e-6
+#: Seconds per node, harmonic and separation (the factors and sums of the rule and the assembly), per node,
+#: per node and n^2 (the Bloch matrix), and per complex multiply-add of the intervals' far-far products.
+ASSEMBLY_S = 1.5e-8
+NODE_S = 3.9e-5
+BLOCH_S = 1.7e-6
+FAR_S = 2.2e-10
+#: Chebyshev points of an interval (components.cell_moving_load._POINTS).
+POINTS = 12
 #: Nodes of the rule: this many times the harmonics per bay^1.14 times bays^0.41.
 NODES_PER_HARMONIC = 155.0
 NODES_HARMONICS_EXPONENT = 1.14
 NODES_BAYS_EXPONENT = 0.41
-#: Nodes per oscillation of exp(i g' d) over the cross-wheel reach (separations other than 0).
+#: Nodes per oscillation of exp(i g' d) over the cross-wheel reach (separations other than 0); the rule
+#: takes the larger of these and the harmonics' nodes, and this share of the smaller.
 NODES_PER_OSCILLATION = 17.5
+OVERLAP = 0.2
 #: The assembly's intervals (components.cell_moving_load): at most this many nodes, about this many near
 #: harmonics plus 8 per bay, about this many arrays of their nodes by the harmonics and by the near ones.
 INTERVAL_NODES = 2048
@@ -73,10 +77,13 @@ def cell_cost(bays: int, harmonics: int, length_m: float, offsets_m: Sequence[fl
     seps = {round(a - b, 9) for a in offsets_m for b in offsets_m}
     far = max(abs(d) for d in seps)
     reach = 2 * math.pi / length_m * (max(M, _CROSS_HARMONICS * n) + 4 * n)
-    nodes = NODES_PER_HARMONIC * (M / n) ** NODES_HARMONICS_EXPONENT * n**NODES_BAYS_EXPONENT
-    nodes += NODES_PER_OSCILLATION * reach * far / (2 * math.pi)
+    own = NODES_PER_HARMONIC * (M / n) ** NODES_HARMONICS_EXPONENT * n**NODES_BAYS_EXPONENT
+    cross = NODES_PER_OSCILLATION * reach * far / (2 * math.pi)
+    nodes = max(own, cross) + OVERLAP * min(own, cross)
     stride = max(1, min(n // _STRIDE_BAYS, _STRIDE))
-    seconds = nodes * (PROXY_S * nh * n**2 / stride + ASSEMBLY_S * nh * len(seps) + NODE_S + BLOCH_S * n**2)
+    intervals = max(1.0, nodes / INTERVAL_NODES)
+    seconds = (nodes * (ASSEMBLY_S * nh * len(seps) + NODE_S + BLOCH_S * n**2)
+               + FAR_S * intervals * nh**2 * len(seps) * POINTS * n)
     wheels = len(offsets_m)
     receptances = 16.0 * (wheels * nh) ** 2
     interval = min(nodes, INTERVAL_NODES)

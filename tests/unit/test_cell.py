@@ -64,8 +64,9 @@ def test_the_cost_estimate_grows_as_the_assembly_and_the_rule_do():
     from railrough.components.cell_cost import ASSEMBLY_S, NODES_BAYS_EXPONENT, NODES_PER_HARMONIC, cell_cost
 
     one = cell_cost(10, 200, 6.0)
-    # twice the bays at the same harmonics per bay: 2^0.4 times the nodes, each costing between twice (the
-    # assembly's K (2M+1)) and four times (the rule's K (2M+1) n^2 / stride, stride n/2) as much
+    # twice the bays at the same harmonics per bay: 2^0.41 times the nodes, each costing between twice (the
+    # factors, K (2M+1)) and four times (the Bloch matrices, K n^2; the far-far products, (2M+1)^2 n / 2048
+    # per node) as much
     two = cell_cost(20, 400, 12.0)
     grow = 2**NODES_BAYS_EXPONENT
     assert 2 * grow < two.seconds / one.seconds < 4 * grow * 1.01
