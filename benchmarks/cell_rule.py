@@ -4,7 +4,7 @@
     python benchmarks/cell_rule.py --bays 10 --per-bay 20
 
 For a cell of bays of 0.6 m with a 5 % spacing scatter (seed 1) at 40 m/s and tolerance 1e-7, against a
-reference rule built at 1e-10 with every harmonic checked and the nodes summed one by one
+reference rule built at 1e-10 with every harmonic checked on every panel and the nodes summed one by one
 (railrough.components.cell_moving_load), all in the same run, prints:
 
 1. the rule as the matrices are built (every third harmonic checked on 6 bays or more, every second on
@@ -78,9 +78,9 @@ def main():
     seps = (0.0, -1.37, 1.37)
     print(f"{n} bays, {M} harmonics ({0.6 / args.per_bay * 100:.3g} cm), {c:g} m/s, wheels 1.37 m apart, tol 1e-7")
     t0 = time.perf_counter()
-    with _Setting(_STRIDE_BAYS=10**9, _POINTS=10**9):
+    with _Setting(_STRIDE_BAYS=10**9, _POINTS=10**9, _WINDOW=10**9):
         ref, rule_ref = cm.separation_blocks(model, cell, c, M, seps, tol=1e-10)
-    print(f"reference (tol 1e-10, every harmonic, node by node): {time.perf_counter() - t0:.2f} s, "
+    print(f"reference (tol 1e-10, every harmonic on every panel, node by node): {time.perf_counter() - t0:.2f} s, "
           f"{len(rule_ref.nodes)} nodes")
     scale = np.abs(ref[0.0]).max()
 
