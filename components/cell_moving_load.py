@@ -210,6 +210,11 @@ def bloch_support_matrix(model: TrackModel, cell: Cell, gp, omega) -> np.ndarray
     return bloch_support_remainder(model, cell, gp, omega) + (d0inv / cell.length)[:, None, None]
 
 
+def _support_phases(cell: Cell, m: np.ndarray) -> np.ndarray:
+    """``e_mj = exp(2 pi i m x_j / Lc)`` (len(m), n)."""
+    return np.exp(2j * np.pi * np.outer(m, cell.supports) / cell.length)
+
+
 def _factors(model: TrackModel, cell: Cell, gp: np.ndarray, omega0: float, speed: float, m: np.ndarray):
     """Factors of the integrands at nodes ``gp``: ``dinv`` (K, 2M+1) ``1/D_m``; ``W`` (K, n, n); ``reg0`` (K,)
     the regularised ``p = m = 0`` integrand; ``E`` (2M+1, n) the phases ``e_mj``.
@@ -233,7 +238,7 @@ def _factors(model: TrackModel, cell: Cell, gp: np.ndarray, omega0: float, speed
     t = zt.sum(axis=1)
     W = kb - (k * y)[:, :, None] * zt[:, None, :] / (Lc * D0 + t)[:, None, None]
     reg0 = 1.0 / (2 * np.pi * (D0 + t / Lc))
-    E = np.exp(2j * np.pi * np.outer(m, cell.supports) / Lc)
+    E = _support_phases(cell, m)
     # Column m = 0 and row p = 0 of the support term: dinv_p dinv_0 e_p^H W 1 = dinv_p (e_p^H K y) Lc / (Lc D0 + t)
     # and dinv_0 dinv_m 1^T W e_m = dinv_m (z^T e_m) Lc / (Lc D0 + t), free of 1/D0 (W 1 vanishes with D0).
     share = (Lc / (Lc * D0 + t))[:, None]
@@ -454,7 +459,7 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
         mm = m if harmonics is None else m[harmonics]
         return inverse_stiffness(model, t, omega0 - t * speed, mm * (model.spacing / Lc))
 
-    E = np.exp(2j * np.pi * np.outer(m, cell.supports) / Lc)
+    E = _support_phases(cell, m)
 
     acc = [support[d] for d in seps]
     groups = _intervals(rule.nodes, omega0 / speed, _INTERVAL_HARMONICS * dk, _INTERVAL_NODES)
