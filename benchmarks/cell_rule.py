@@ -8,7 +8,7 @@ reference rule built at 1e-10 with every harmonic checked on every panel and the
 (railrough.components.cell_moving_load), all in the same run, prints:
 
 1. the rule as the matrices are built (every third harmonic checked on 6 bays or more, every second on
-   4-5, on each panel those within 8 bay harmonics of zero; first panels one harmonic spacing wide) and
+   4-5, on each panel those within 16 bay harmonics of zero; first panels one harmonic spacing wide) and
    its variants: every harmonic checked everywhere with panels a quarter spacing wide (the earlier rule),
    the checked harmonics on every panel (no window), every n/2-th, n-th and 2n-th harmonic checked; for each the time of the rule, its nodes and the largest
    difference of the matrices from the reference, relative to their largest entry;

@@ -75,7 +75,7 @@ _FLOOR = 1e-4
 _STRIDE_BAYS = 2
 _STRIDE = 3
 # A panel checks the harmonics within this many bay harmonics of zero on its initial panel (_Roots).
-_WINDOW = 8
+_WINDOW = 16
 # Initial panels per harmonic spacing 2 pi / Lc.
 _PANELS_PER_HARMONIC = 1
 
