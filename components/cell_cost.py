@@ -38,7 +38,8 @@ NODES_BAYS_EXPONENT = 0.41
 NODES_PER_OSCILLATION = 17.5
 OVERLAP = 0.2
 #: The assembly's intervals (components.cell_moving_load): at most this many nodes, about this many near
-#: harmonics plus 8 per bay, about this many arrays of their nodes by the harmonics and by the near ones.
+#: harmonics plus 8 per bay; the memory of an interval fitted as this many arrays of its nodes by the
+#: harmonics (an allowance for its temporaries) and by the near ones.
 INTERVAL_NODES = 2048
 NEAR_HARMONICS = 64
 INTERVAL_ARRAYS = 5

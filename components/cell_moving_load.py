@@ -317,7 +317,7 @@ def _proxy(model, cell, gp, omega0, speed, m, separations, harmonics, dg, od):
 class _Roots:
     """The initial panels of a rule and the window of checked harmonics of each (:func:`build_rule`)."""
 
-    def __init__(self, lo, hi, kind, tails, x, w, dk: float, reach: float, harmonics: int):
+    def __init__(self, lo, hi, kind, tails, dk: float, reach: float, harmonics: int):
         self.kinds = {}
         for k in np.unique(kind):
             on = kind == k
@@ -371,7 +371,7 @@ def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omeg
 
     # A panel checks the harmonics whose g' + 2 pi m / Lc comes within _WINDOW bay harmonics of zero on its
     # initial panel (its root: a panel and its halves check the same entries); the others are 0 there.
-    roots = _Roots(lo, hi, kind, tails, x, w, 2 * np.pi / cell.length, _WINDOW * cell.bays, harmonics)
+    roots = _Roots(lo, hi, kind, tails, 2 * np.pi / cell.length, _WINDOW * cell.bays, harmonics)
     col_m = np.concatenate([np.concatenate([dg, od]) for _ in seps] + [dg])  # each column's harmonic (m + M)
 
     def integrate(lo_, hi_, kind_, panels=64):
@@ -473,7 +473,7 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
         hs = [rule.weights[sl] * _separation_weight(gp, d, cell, harmonics) for d in seps]
         if isinstance(sl, slice):
             s = far_harmonics.split(gp, inverse_at, _POINTS, _FAR_EPS * tol)
-            f = _factors(model, cell, gp, omega0, speed, m[np.union1d(s.near, [harmonics])])
+            f = _factors(model, cell, gp, omega0, speed, m[[harmonics]])  # W, reg0, col0, row0: D_0 alone
             far_harmonics.add_support(acc, s, E, f.W, hs)
             for d, h in zip(seps, hs):
                 sums = far_harmonics.weighted_sums(s, np.column_stack([h, h[:, None] * f.col0, h[:, None] * f.row0]))

@@ -121,7 +121,8 @@ def add_support(out: list[np.ndarray], s: FarSplit, E: np.ndarray, W: np.ndarray
     N = s.near
     xh = (s.at_points[:, :, None] * E.conj()[None]).transpose(1, 0, 2).reshape(nh, r * n)  # P[p, (a, j)]
     yh = (s.at_points[:, :, None] * E[None]).transpose(0, 2, 1).reshape(r * n, nh)  # R[(b, l), m]
-    dx = s.correction[:, :, None] * E.conj()[N][None]  # (K, |N|, n)
+    dxt = s.correction.T[:, :, None] * E.conj()[N][:, None, :]  # (|N|, K, n): dX in the order of the product
+    dx = dxt.transpose(1, 0, 2)  # (K, |N|, n), the same values
     dy = s.correction[:, :, None] * E[N][None]
     pairs = (s.basis[:, :, None] * s.basis[:, None, :]).reshape(K, r * r)
     for acc, h in zip(out, weights):
@@ -134,7 +135,6 @@ def add_support(out: list[np.ndarray], s: FarSplit, E: np.ndarray, W: np.ndarray
         t = (s.basis.T @ v.reshape(K, len(N) * n)).reshape(r, len(N), n).transpose(1, 0, 2).reshape(len(N), r * n)
         acc[N, :] += t @ yh
         u = np.matmul(hw, dy.transpose(0, 2, 1))  # (K, n, |N|): h W dY
-        dxt = s.correction.T[:, :, None] * E.conj()[N][:, None, :]  # (|N|, K, n): dX in the order of the product
         acc[np.ix_(N, N)] += dxt.reshape(len(N), K * n) @ u.reshape(K * n, len(N))
         g = (s.basis.T @ u.reshape(K, n * len(N))).reshape(r * n, len(N))
         acc[:, N] += xh @ g
