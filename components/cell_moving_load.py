@@ -328,10 +328,16 @@ class _Roots:
             first = np.ceil(-reach - g1 / dk)
             last = np.floor(reach - g0 / dk)
             # Beyond the harmonics (the tails, the cross-wheel reach) the window keeps its width inside them:
-            # the harmonics whose g_m comes nearest to zero.
-            span = np.minimum(last - first, 2 * harmonics)
+            # the harmonics whose g_m comes nearest to zero.  A mapped tail, unbounded, gets the width of a
+            # panel one harmonic spacing wide.
+            span = np.minimum(last - first, min(2 * harmonics, 2 * np.ceil(reach) + 2))
             first = np.clip(first, -harmonics, harmonics - span)
             self.kinds[int(k)] = (lo[on][order], first.astype(int) + harmonics, (first + span).astype(int) + harmonics)
+
+    def most(self, checked: np.ndarray) -> int:
+        """The most of the harmonics ``checked`` (indices ``m + M``, ascending) any window holds."""
+        return max(int((np.searchsorted(checked, last, "right") - np.searchsorted(checked, first, "left")).max())
+                   for _, first, last in self.kinds.values())
 
     def window(self, lo, hi, kind):
         """First and last checked harmonic (indices ``m + M``) of each panel, those of its root."""
@@ -342,6 +348,53 @@ class _Roots:
             r = np.clip(np.searchsorted(starts, mid[on], "right") - 1, 0, len(starts) - 1)
             a[on], b[on] = first[r], last[r]
         return a, b
+
+
+@dataclass(frozen=True)
+class _Slots:
+    """The entries each panel checks (:func:`_window_columns`): ``cols`` (panels, width) their columns among
+    the proxies' (``ncols`` in an unused slot); each slot's ``block`` (separation, last the point diagonals)
+    and ``kind`` (0 a diagonal of ``dg``, 1 an off-diagonal of ``od``), (width,); ``index`` (panels, width)
+    its position in ``dg`` or ``od``."""
+
+    cols: np.ndarray
+    block: np.ndarray
+    kind: np.ndarray
+    index: np.ndarray
+
+    def positions(self, first: tuple[int, int], counts: tuple[int, int]) -> np.ndarray:
+        """Each slot's column among a chunk's proxies (:func:`_proxy` of ``counts`` diagonals and
+        off-diagonals from positions ``first``: per separation those of ``dg`` then ``od``, then the point
+        diagonals)."""
+        within = np.where(self.kind == 0, self.index - first[0], counts[0] + self.index - first[1])
+        return self.block * (counts[0] + counts[1]) + within
+
+
+def _window_columns(a: np.ndarray, b: np.ndarray, dg: np.ndarray, od: np.ndarray, nseps: int, ncols: int,
+                    widths: tuple[int, int]) -> _Slots:
+    """The entries of the proxies' columns (:func:`_proxy`: per separation the diagonals ``dg`` and the
+    off-diagonals ``od``, then the point diagonals) each panel checks: those of the harmonics (indices
+    ``m + M``) in ``[a, b]``, its window; ``widths`` the slots of ``dg`` and ``od`` per block (at least the
+    most any window holds)."""
+    spans = []
+    for h, width in zip((dg, od), widths):
+        first = np.searchsorted(h, a, "left")
+        count = np.searchsorted(h, b, "right") - first
+        if count.max(initial=0) > width:
+            raise ValueError(f"a window holds {count.max()} entries, over the {width} slots")
+        spans.append((first, count, width))
+    cols, block, kind, index = [], [], [], []
+    for s in range(nseps + 1):
+        for t in ((0, 1) if s < nseps else (0,)):
+            first, count, width = spans[t]
+            j = np.arange(width)
+            idx = first[:, None] + j[None, :]
+            offset = s * (len(dg) + len(od)) + t * len(dg)
+            cols.append(np.where(j[None, :] < count[:, None], offset + idx, ncols))
+            block.append(np.full(len(j), s))
+            kind.append(np.full(len(j), t))
+            index.append(idx)
+    return _Slots(*(np.concatenate(v, axis=-1) for v in (cols, block, kind, index)))
 
 
 def _proxy_stride(bays: int) -> int:
@@ -370,29 +423,34 @@ def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omeg
     cross = np.repeat([d != 0 for d in seps], width)
 
     # A panel checks the harmonics whose g' + 2 pi m / Lc comes within _WINDOW bay harmonics of zero on its
-    # initial panel (its root: a panel and its halves check the same entries); the others are 0 there.
+    # initial panel (its root: a panel and its halves check the same entries); the others are 0 there, and a
+    # panel holds only its own entries (_window_columns).
     roots = _Roots(lo, hi, kind, tails, 2 * np.pi / cell.length, _WINDOW * cell.bays, harmonics)
-    col_m = np.concatenate([np.concatenate([dg, od]) for _ in seps] + [dg])  # each column's harmonic (m + M)
+    ncols = ncheck + len(dg)
+    widths = roots.most(dg), roots.most(od)
 
     def integrate(lo_, hi_, kind_, panels=64):
-        out = np.zeros((len(lo_), ncheck + len(dg)), dtype=complex)
         a, b = roots.window(lo_, hi_, kind_)
+        slots = _window_columns(a, b, dg, od, len(seps), ncols, widths)
+        out = np.zeros(slots.cols.shape, dtype=complex)
         order = np.argsort(a, kind="stable")
         for i in range(0, len(lo_), panels):
             sl = order[i:i + panels]
             lo_w, hi_w = a[sl].min(), b[sl].max()
-            cols = np.flatnonzero((col_m >= lo_w) & (col_m <= hi_w))
+            sub = [(dg >= lo_w) & (dg <= hi_w), (od >= lo_w) & (od <= hi_w)]
             g, wt = _map(lo_[sl], hi_[sl], kind_[sl], x, w, tails[kind_[sl]][:, None])
-            vals = _proxy(model, cell, g.ravel(), omega0, speed, m, seps, harmonics,
-                          dg[(dg >= lo_w) & (dg <= hi_w)], od[(od >= lo_w) & (od <= hi_w)])
+            vals = _proxy(model, cell, g.ravel(), omega0, speed, m, seps, harmonics, dg[sub[0]], od[sub[1]])
             ints = np.matmul(wt[:, None, :], vals.reshape(g.shape + (-1,)))[:, 0]
-            inside = (col_m[cols][None, :] >= a[sl][:, None]) & (col_m[cols][None, :] <= b[sl][:, None])
-            out[np.ix_(sl, cols)] = np.where(inside, ints, 0.0)
-        return out
+            pos = _Slots(slots.cols[sl], slots.block, slots.kind, slots.index[sl]).positions(
+                (int(np.argmax(sub[0])), int(np.argmax(sub[1]))), (int(sub[0].sum()), int(sub[1].sum())))
+            used = slots.cols[sl] < ncols
+            out[sl] = np.where(used, np.take_along_axis(ints, np.where(used, pos, 0), axis=1), 0.0)
+        return out, slots.cols
 
     # Each entry to tol of its own L1 scale, floored at a fraction of the point receptance's: an entry that
     # vanishes (those between harmonics of different bays on a cell of equal bays) is round-off.
-    lo, hi, kind, converged = bisect_panels(integrate, lo, hi, kind, ncheck, cross, tol, max_depth, _FLOOR)
+    lo, hi, kind, converged = bisect_panels(integrate, lo, hi, kind, ncheck, cross, tol, max_depth, _FLOOR,
+                                            ncols)
     g, wt = _map(lo, hi, kind, x, w, tails[kind][:, None])
     order = np.argsort(g.ravel())
     return WavenumberRule(g.ravel()[order], wt.ravel()[order], len(lo), converged, tuple(seps), mirrored=mirrored)
@@ -471,11 +529,13 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
     for sl in batches:
         gp = rule.nodes[sl]
         hs = [rule.weights[sl] * _separation_weight(gp, d, cell, harmonics) for d in seps]
+        live = [i for i, h in enumerate(hs) if h.any()]  # the cross-wheel weights vanish beyond their reach
+        live_seps, hs, live_acc = [seps[i] for i in live], [hs[i] for i in live], [acc[i] for i in live]
         if isinstance(sl, slice):
             s = far_harmonics.split(gp, inverse_at, _POINTS, _FAR_EPS * tol)
             f = _factors(model, cell, gp, omega0, speed, m[[harmonics]])  # W, reg0, col0, row0: D_0 alone
-            far_harmonics.add_support(acc, s, E, f.W, hs)
-            for d, h in zip(seps, hs):
+            far_harmonics.add_support(live_acc, s, E, f.W, hs)
+            for d, h in zip(live_seps, hs):
                 sums = far_harmonics.weighted_sums(s, np.column_stack([h, h[:, None] * f.col0, h[:, None] * f.row0]))
                 diag[d] += sums[:, 0]
                 column[d] += (sums[:, 1:1 + n] * E.conj()).sum(axis=1)
@@ -483,21 +543,22 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
                 reg00[d] += np.dot(h, f.reg0)
             continue
         f = _factors(model, cell, gp, omega0, speed, m)
-        _add_support_exact(acc, f, hs)
-        for d, h in zip(seps, hs):
+        _add_support_exact(live_acc, f, hs)
+        for d, h in zip(live_seps, hs):
             column[d] += f.column_sum(h)
             row[d] += f.row_sum(h)
             diag[d] += h @ f.dinv
             reg00[d] += np.dot(h, f.reg0)
     blocks = {}
     idx = np.arange(nh)
-    for d in seps:
-        support[d][:, harmonics], support[d][harmonics, :] = column[d], row[d]
-        B = support[d] * (-1.0 / (2 * np.pi * Lc))
+    for d in seps:  # each block made in its accumulator
+        B = support.pop(d)
+        B[:, harmonics], B[harmonics, :] = column[d], row[d]
+        B *= -1.0 / (2 * np.pi * Lc)
         B[idx, idx] += diag[d] / (2 * np.pi)
         B[harmonics, harmonics] = reg00[d]
         if rule.mirrored:
-            B = B + B[::-1, ::-1].conj()
+            B += B[::-1, ::-1].conj()  # conj() copies: no overlap
         blocks[d] = B
     return blocks, rule
 
@@ -524,10 +585,11 @@ def matrices_and_rule(model: TrackModel, cell: Cell, speed: float, harmonics: in
     sep = np.round(a[:, None] - a[None, :], 12)
     blocks, rule = separation_blocks(model, cell, speed, harmonics, np.unique(sep), omega0, tol=tol)
     A = np.empty((len(a), len(a), len(m), len(m)), dtype=complex)
-    for v in range(len(a)):
-        for w in range(len(a)):
-            A[v, w] = (np.exp(2j * np.pi * m * a[v] / Lc)[:, None] * blocks[float(sep[v, w])]
-                       * np.exp(-2j * np.pi * m * a[w] / Lc)[None, :])
+    for d in np.unique(sep):  # each separation's block freed once its pairs are filled
+        B = blocks.pop(float(d))
+        for v, w in zip(*np.nonzero(sep == d)):
+            A[v, w] = (np.exp(2j * np.pi * m * a[v] / Lc)[:, None] * B * np.exp(-2j * np.pi * m * a[w] / Lc)[None, :])
+        del B
     return A, rule
 
 

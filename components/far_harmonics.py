@@ -16,13 +16,14 @@ form: Berrut and Trefethen, SIAM Review 46 (2004) 501-517) the far-far part of `
 
 a product of inner dimension ``r n`` in place of ``K n``.  A harmonic is *far* where its interpolant
 matches ``1/D_p`` across the interval to ``eps`` of its largest value there (checked at ``4 r`` points, not
-assumed); the others (*near*) keep their exact values: ``X = X_int + dX`` with ``dX`` nonzero only in
-the near harmonics, and
+assumed); the others (*near*) keep their exact values: ``X = X_far + X_near``, the interpolant in the
+far harmonics' rows and the exact values in the near ones' (each zero in the other rows), and
 
-    S = X_int h W Y_int + dX h W Y_int + X_int h W dY + dX h W dY,
+    S = X_far h W Y_far + X_near h W Y_far + X_far h W Y_near + X_near h W Y_near,
 
 every term exact but for the interpolation of the far harmonics, which errs by at most ``eps`` of each
-far harmonic's size at each node.
+far harmonic's size at each node.  The near harmonics' interpolants, which may exceed their values by
+orders of magnitude, enter no term: no term is larger than the entries it adds up to.
 """
 
 from __future__ import annotations
@@ -63,24 +64,24 @@ def lagrange_basis(x: np.ndarray, points: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class FarSplit:
-    """The far harmonics of an interval interpolated, the near ones' corrections.
+    """The far harmonics of an interval interpolated, the near ones exact.
 
     Attributes
     ----------
     basis : ndarray (K, r)
         ``Lambda``, the Lagrange basis of the Chebyshev points at the nodes.
     at_points : ndarray (r, 2M+1)
-        ``1 / D_m(t_a)``.
+        ``1 / D_m(t_a)`` of the far harmonics, 0 in the near ones' columns.
     near : ndarray of int
         The harmonics (indices ``m + M``) kept exactly.
-    correction : ndarray (K, len(near))
-        ``1/D_m(g'_k)`` less its interpolant, of the near harmonics.
+    exact : ndarray (K, len(near))
+        ``1/D_m(g'_k)`` of the near harmonics.
     """
 
     basis: np.ndarray
     at_points: np.ndarray
     near: np.ndarray
-    correction: np.ndarray
+    exact: np.ndarray
 
 
 def split(nodes: np.ndarray, inverse_at, r: int, eps: float, samples: int = 4) -> FarSplit:
@@ -100,16 +101,16 @@ def split(nodes: np.ndarray, inverse_at, r: int, eps: float, samples: int = 4) -
     miss = exact - lagrange_basis(check, points) @ at_points
     size2 = lambda a: (a.real * a.real + a.imag * a.imag).max(axis=0)  # noqa: E731 (|a|^2, cheaper than abs)
     near = np.flatnonzero(size2(miss) > eps**2 * size2(exact))
-    correction = inverse_at(nodes, near) - basis @ at_points[:, near] if len(near) else np.zeros((len(nodes), 0))
-    return FarSplit(basis, at_points, near, correction)
+    at_points[:, near] = 0.0
+    return FarSplit(basis, at_points, near, inverse_at(nodes, near) if len(near) else np.zeros((len(nodes), 0)))
 
 
 def weighted_sums(s: FarSplit, values: np.ndarray) -> np.ndarray:
-    """``sum_k (1/D_m(g'_k)) values[k, c]`` for every harmonic (2M+1, C), from the interpolant and the near
-    harmonics' corrections; ``values`` (K, C)."""
+    """``sum_k (1/D_m(g'_k)) values[k, c]`` for every harmonic (2M+1, C), from the interpolant of the far
+    harmonics and the near ones' exact values; ``values`` (K, C)."""
     out = s.at_points.T @ (s.basis.T @ values)
     if len(s.near):
-        out[s.near] += s.correction.T @ values
+        out[s.near] = s.exact.T @ values
     return out
 
 
@@ -121,20 +122,46 @@ def add_support(out: list[np.ndarray], s: FarSplit, E: np.ndarray, W: np.ndarray
     N = s.near
     xh = (s.at_points[:, :, None] * E.conj()[None]).transpose(1, 0, 2).reshape(nh, r * n)  # P[p, (a, j)]
     yh = (s.at_points[:, :, None] * E[None]).transpose(0, 2, 1).reshape(r * n, nh)  # R[(b, l), m]
-    dxt = s.correction.T[:, :, None] * E.conj()[N][:, None, :]  # (|N|, K, n): dX in the order of the product
-    dx = dxt.transpose(1, 0, 2)  # (K, |N|, n), the same values
-    dy = s.correction[:, :, None] * E[N][None]
     pairs = (s.basis[:, :, None] * s.basis[:, None, :]).reshape(K, r * r)
     for acc, h in zip(out, weights):
-        hw = h[:, None, None] * W  # (K, n, n)
-        q = (pairs.T @ hw.reshape(K, n * n)).reshape(r, r, n, n).transpose(0, 2, 1, 3).reshape(r * n, r * n)
-        acc += (xh @ q) @ yh
-        if not len(N):
-            continue
-        v = np.matmul(dx, hw)  # (K, |N|, n): dX h W
-        t = (s.basis.T @ v.reshape(K, len(N) * n)).reshape(r, len(N), n).transpose(1, 0, 2).reshape(len(N), r * n)
-        acc[N, :] += t @ yh
-        u = np.matmul(hw, dy.transpose(0, 2, 1))  # (K, n, |N|): h W dY
-        acc[np.ix_(N, N)] += dxt.reshape(len(N), K * n) @ u.reshape(K * n, len(N))
-        g = (s.basis.T @ u.reshape(K, n * len(N))).reshape(r * n, len(N))
-        acc[:, N] += xh @ g
+        q = (pairs.T @ (h[:, None] * W.reshape(K, n * n))).reshape(r, r, n, n).transpose(0, 2, 1, 3)
+        acc += (xh @ q.reshape(r * n, r * n)) @ yh
+    if not len(N):
+        return
+    nn = len(N)
+    H = np.column_stack(weights)  # (K, S)
+    hb = (s.basis[:, None, :] * H[:, :, None]).reshape(K, len(out) * r)  # h_k Lambda[k, a], (K, (S, a))
+    v = np.matmul(s.exact[:, :, None] * E.conj()[N][None], W)  # (K, |N|, n): X_near W
+    u = np.matmul(W, s.exact[:, None, :] * E[N].T[None])  # (K, n, |N|): W Y_near
+    rows = (hb.T @ v.reshape(K, nn * n)).reshape(len(out), r, nn, n).transpose(0, 2, 1, 3)  # (S, |N|, (a, j))
+    cols = (hb.T @ u.reshape(K, n * nn)).reshape(len(out), r * n, nn)  # (S, (b, l), |N|)
+    if H.shape[1] >= _NEAR_PRODUCTS:
+        both = _near_near(v, s.exact, E[N], H)  # (S, |N|, |N|)
+    else:  # sum_(k, j) X_near[p, k, j] h_k (W Y_near)[k, j, m], X_near laid out (|N|, K, n)
+        left = s.exact.T[:, :, None] * E.conj()[N][:, None, :]
+        both = np.stack([(left * h[None, :, None]).reshape(nn, K * n) @ u.reshape(K * n, nn) for h in H.T])
+    for i, acc in enumerate(out):
+        acc[N, :] += rows[i].reshape(nn, r * n) @ yh
+        acc[np.ix_(N, N)] += both[i]
+        acc[:, N] += xh @ cols[i]
+
+
+#: Nodes of one pass of :func:`_near_near` (its temporary holds this many ``|N| x |N|`` matrices).
+_NEAR_NODES = 128
+#: Weight columns from which the nodes' near-near products are formed once (:func:`_near_near`, bound by
+#: writing ``K |N|^2`` values) rather than summed per column with inner dimension ``K n`` (``n`` times the
+#: operations per column).
+_NEAR_PRODUCTS = 5
+
+
+def _near_near(v: np.ndarray, exact: np.ndarray, phases: np.ndarray, H: np.ndarray) -> np.ndarray:
+    """``sum_k H[k, i] (X_near W Y_near)_k`` for each weight column ``i`` (S, |N|, |N|): the nodes'
+    ``|N| x |N|`` products formed once, a few nodes at a time, and weighted by one product per pass."""
+    K, nn, n = v.shape
+    out = np.zeros((H.shape[1], nn * nn), dtype=complex)
+    for i in range(0, K, _NEAR_NODES):
+        sl = slice(i, i + _NEAR_NODES)
+        y = exact[sl, None, :] * phases.T[None]  # (k, n, |N|): Y_near
+        out += H[sl].T @ np.matmul(v[sl], y).reshape(-1, nn * nn)
+    return out.reshape(-1, nn, nn)
+

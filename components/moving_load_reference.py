@@ -75,7 +75,7 @@ _TAPER = 0.25
 def _taper(gp: np.ndarray, reach: float) -> np.ndarray:
     """1 for |g'| <= reach, a cos^2 ramp to 0 at (1 + _TAPER) reach, 0 beyond."""
     t = np.clip((np.abs(gp) - reach) / (_TAPER * reach), 0.0, 1.0)
-    return np.cos(0.5 * np.pi * t) ** 2
+    return np.where(t < 1.0, np.cos(0.5 * np.pi * t) ** 2, 0.0)
 
 
 def _separation_weight(gp: np.ndarray, d: float, L: float, harmonics: int) -> np.ndarray:
@@ -219,43 +219,54 @@ _BISECT_BYTES = 64 * 2**20
 
 
 def bisect_panels(integrate, lo, hi, kind, ncheck: int, cross: np.ndarray, tol: float, max_depth: int,
-                  floor: float = 0.0):
+                  floor: float = 0.0, ncols: int | None = None):
     """Bisect panels until each agrees with its two halves (the adaptive rule of :func:`build_rule`).
 
     ``integrate(lo, hi, kind)`` gives each panel's integrals of the ``ncheck`` proxy entries followed by the
-    point receptance's diagonal.  A panel is kept when every proxy's change is within ``tol`` times its L1
-    scale; a cross-wheel proxy (``cross``) is held to at least ``1e-3`` of the point receptance's largest L1
-    scale, every proxy to at least ``floor`` of it.  Returns the kept panels ``lo, hi, kind`` and whether
-    every one converged (False: the depth or panel limit was reached somewhere).
+    point receptance's diagonal, (panels, ncols); or, where a panel holds only some of the ``ncols``
+    entries (the others vanish there), a pair ``(values, columns)`` of shape (panels, width): the integrals
+    and the entries they belong to, ``ncols`` in an unused slot.  A panel's halves hold its entries.  A
+    panel is kept when every proxy's change is within ``tol`` times its L1 scale; a cross-wheel proxy
+    (``cross``) is held to at least ``1e-3`` of the point receptance's largest L1 scale, every proxy to at
+    least ``floor`` of it.  Returns the kept panels ``lo, hi, kind`` and whether every one converged
+    (False: the depth or panel limit was reached somewhere).
     """
-    whole = integrate(lo, hi, kind)
+    whole, cols = _integrals(integrate(lo, hi, kind))
+    ncols = whole.shape[1] if cols is None else ncols
     accepted = []
-    l1_accepted = 0.0
+    l1_accepted = np.zeros(ncols)
     converged = True
-    rows = max(1, _BISECT_BYTES // (16 * whole.shape[1]))  # the panels of one pass over temporaries
+    rows = max(1, _BISECT_BYTES // (16 * max(whole.shape[1], 1)))  # the panels of one pass over temporaries
     for depth in range(max_depth + 1):
         mid = 0.5 * (lo + hi)
-        left = integrate(lo, mid, kind)
-        right = integrate(mid, hi, kind)
+        left, _ = _integrals(integrate(lo, mid, kind))
+        right, _ = _integrals(integrate(mid, hi, kind))
         # The change of each panel's proxies and the halves' L1, a few panels at a time: the level's
         # integrals (whole, left, right) are the only arrays of its size.
-        err = np.empty((len(lo), ncheck))
-        l1 = np.zeros(whole.shape[1])
+        err = np.empty((len(lo), whole.shape[1] if cols is not None else ncheck))
+        l1 = np.zeros(ncols)
         for i in range(0, len(lo), rows):
             sl = slice(i, i + rows)
-            err[sl] = np.abs((left[sl, :ncheck] + right[sl, :ncheck]) - whole[sl, :ncheck])
-            l1 += np.abs(left[sl]).sum(axis=0) + np.abs(right[sl]).sum(axis=0)
+            if cols is None:
+                err[sl] = np.abs((left[sl, :ncheck] + right[sl, :ncheck]) - whole[sl, :ncheck])
+            else:
+                err[sl] = np.abs((left[sl] + right[sl]) - whole[sl])
+            l1 += _column_sums(np.abs(left[sl]) + np.abs(right[sl]), None if cols is None else cols[sl], ncols)
         whole = None  # freed before the next level's is made
         l1 += l1_accepted
         scale = np.maximum(l1[:ncheck], floor * l1[ncheck:].max())
         scale[cross] = np.maximum(scale[cross], 1e-3 * l1[ncheck:].max())
-        ok = (err <= tol * np.maximum(scale, 1e-300)[None, :]).all(axis=1)
+        bound = tol * np.maximum(scale, 1e-300)
+        if cols is None:
+            ok = (err <= bound[None, :]).all(axis=1)
+        else:  # the point receptance's diagonal and unused slots are not checked
+            ok = (err <= np.concatenate([bound, np.full(ncols + 1 - ncheck, np.inf)])[cols]).all(axis=1)
         del err
         if depth == max_depth or len(lo) + np.count_nonzero(~ok) > _MAX_PANELS:
             converged = bool(ok.all())
             ok[:] = True
         accepted += [(lo[ok], mid[ok], kind[ok]), (mid[ok], hi[ok], kind[ok])]
-        l1_accepted = l1_accepted + np.abs(left[ok]).sum(axis=0) + np.abs(right[ok]).sum(axis=0)
+        l1_accepted += _column_sums(np.abs(left[ok]) + np.abs(right[ok]), None if cols is None else cols[ok], ncols)
         bad = ~ok
         if not bad.any():
             break
@@ -263,9 +274,23 @@ def bisect_panels(integrate, lo, hi, kind, ncheck: int, cross: np.ndarray, tol: 
         hi = np.concatenate([mid[bad], hi[bad]])
         kind = np.concatenate([kind[bad], kind[bad]])
         whole = np.concatenate([left[bad], right[bad]])
+        if cols is not None:
+            cols = np.concatenate([cols[bad], cols[bad]])
         del left, right
     lo, hi, kind = (np.concatenate([a[i] for a in accepted]) for i in range(3))
     return lo, hi, kind, converged
+
+
+def _integrals(result):
+    """``(values, columns)`` of an ``integrate`` result, ``columns`` None where dense (:func:`bisect_panels`)."""
+    return result if isinstance(result, tuple) else (result, None)
+
+
+def _column_sums(values: np.ndarray, cols: np.ndarray | None, ncols: int) -> np.ndarray:
+    """Each entry's sum over the panels of ``values`` (panels, width), their columns ``cols`` or dense."""
+    if cols is None:
+        return values.sum(axis=0)
+    return np.bincount(cols.ravel(), weights=values.ravel(), minlength=ncols + 1)[:ncols]
 
 
 def build_rule(

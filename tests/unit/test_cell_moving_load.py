@@ -177,3 +177,35 @@ def test_the_far_harmonics_interpolated_give_the_node_by_node_matrices(model, mo
     scale = np.abs(slow[0.0]).max()
     for d in slow:
         np.testing.assert_allclose(fast[d], slow[d], rtol=1e-7, atol=1e-9 * scale)
+
+
+def test_each_panel_holds_exactly_the_entries_of_its_window():
+    """The compact columns of the cell's bisection (_window_columns): a panel holds every proxy whose harmonic
+    lies in its window, once, and none other; a slot's position among a chunk's proxies is the column of
+    the same entry in the layout of _proxy (per separation the diagonals, then the off-diagonals; last the
+    point diagonals)."""
+    harmonics, nseps = 42, 3  # m = 42 checked: one off-diagonal fewer than diagonals
+    dg, od = cm._checked(harmonics, 3)
+    ncheck = (len(dg) + len(od)) * nseps
+    ncols = ncheck + len(dg)
+    col_m = np.concatenate([np.concatenate([dg, od]) for _ in range(nseps)] + [dg])
+    rng = np.random.default_rng(5)
+    a = rng.integers(0, 2 * harmonics - 25, 30)
+    b = a + rng.integers(0, 25, 30)
+    slots = cm._window_columns(a, b, dg, od, nseps, ncols, (9, 9))
+    for i in range(len(a)):
+        used = slots.cols[i][slots.cols[i] < ncols]
+        np.testing.assert_array_equal(np.sort(used), np.flatnonzero((col_m >= a[i]) & (col_m <= b[i])))
+    # a chunk's proxies: those of dg and od within [lo, hi]
+    lo, hi = a.min(), b.max()
+    sub = [(dg >= lo) & (dg <= hi), (od >= lo) & (od <= hi)]
+    chunk = np.concatenate([np.concatenate([dg[sub[0]], od[sub[1]] + 10_000]) + 100_000 * s
+                            for s in range(nseps)] + [dg[sub[0]] + 100_000 * nseps])
+    entry = col_m + 10_000 * np.concatenate([np.r_[np.zeros(len(dg)), np.ones(len(od))]] * nseps
+                                            + [np.zeros(len(dg))]).astype(int) \
+        + 100_000 * np.repeat(np.arange(nseps + 1), [len(dg) + len(od)] * nseps + [len(dg)])
+    pos = slots.positions((int(np.argmax(sub[0])), int(np.argmax(sub[1]))), (int(sub[0].sum()), int(sub[1].sum())))
+    used = slots.cols < ncols
+    np.testing.assert_array_equal(chunk[pos[used]], entry[slots.cols[used]])
+    with pytest.raises(ValueError, match="slots"):
+        cm._window_columns(a, b, dg, od, nseps, ncols, (3, 9))
