@@ -20,12 +20,15 @@ baseline measured in this run:
 3. the time per roughness update: two triangular solves with the stored LU
    factors; baseline: a dense solve of the same system without reuse.
 
-With ``--cells``, the moving-load matrices of one wheel on cells of n bays
-(railrough.components.cell_moving_load; bays of 0.6 m with a 5 % spacing
+With ``--cells``, the interaction operator of one wheel on cells of n bays
+built from nothing (railrough.components.interaction with
+railrough.components.cell_moving_load; bays of 0.6 m with a 5 % spacing
 scatter, seed 1; --cell-wheels 4: the four wheels of a Class 87) with
 --cell-harmonics harmonics per bay (n times as many per cell), for each n
-given, against the single bay's fast and first methods measured in the same
-run, the nodes of the rule, the peak memory of the matrices and the factorised operator, and the time of
+given: the time of its moving-load matrices (the build less its LU) against
+the single bay's fast and first methods measured in the same run, the nodes
+of the rule, the time of the LU, the peak memory of the whole build (the
+matrices integrated into the system, factorised in place), and the time of
 one growth block (forces and wear) against one bay's:
 
     python benchmarks/track.py --cells 1 2 5 10 20 --cell-harmonics 20
@@ -135,7 +138,6 @@ def _block(params, interaction) -> float:
 def cells(bays: list[int], per_bay: int, speed: float, wheels: int = 1) -> None:
     import tracemalloc
 
-    from railrough.components import cell_moving_load
     from railrough.components.cell import Cell
 
     params = load_parameters(overrides={"operation.wheel_offsets_m": CLASS87_OFFSETS[:wheels],
@@ -154,18 +156,17 @@ def cells(bays: list[int], per_bay: int, speed: float, wheels: int = 1) -> None:
         cell = Cell.scattered(n, 0.6, 0.05, seed=1) if n > 1 else Cell((0.6,))
         tracemalloc.start()
         t0 = time.perf_counter()
-        A, rule = cell_moving_load.matrices_and_rule(model, cell, speed, per_bay * n, offsets, tol=tol)
+        interaction = WheelTrackInteraction(params, harmonics=per_bay * n, cell=cell)  # built from nothing
         dt = time.perf_counter() - t0
-        interaction = WheelTrackInteraction(params, harmonics=per_bay * n, cache=_Given(A), cell=cell)
         peak = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
+        ops = dt - interaction.factorisation_s
         block = _block(params, interaction)
-        print(f"  {n:3d} bays, {per_bay * n:5d} harmonics: {dt:8.2f} s = {dt / t_ref:7.1f} x the first method on one "
-              f"bay, {dt / t_fast:8.1f} x the fast one; {len(rule.nodes)} nodes; peak memory {peak / 2**30:.2f} GiB "
-              f"(matrices and the factorised operator); a growth block {block * 1e3:.1f} ms = "
-              f"{block / block1:.1f} x one bay's")
-        del A, interaction
-
+        print(f"  {n:3d} bays, {per_bay * n:5d} harmonics: matrices {ops:8.2f} s = {ops / t_ref:7.1f} x the first "
+              f"method on one bay, {ops / t_fast:8.1f} x the fast one; {interaction.rule_nodes} nodes; "
+              f"LU {interaction.factorisation_s:.2f} s; peak memory {peak / 2**30:.2f} GiB (matrices and the "
+              f"factorised operator); a growth block {block * 1e3:.1f} ms = {block / block1:.1f} x one bay's")
+        del interaction
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

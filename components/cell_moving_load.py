@@ -61,7 +61,7 @@ from .moving_load import WavenumberRule, inverse_stiffness
 from .moving_load_reference import _initial_panels, _map, _taper, bisect_panels
 from .track import TrackModel
 
-__all__ = ["bloch_support_matrix", "bloch_support_remainder", "build_rule", "separation_blocks",
+__all__ = ["bloch_support_matrix", "bloch_support_remainder", "build_rule", "separation_blocks", "system_blocks",
            "moving_receptance_matrices", "matrices_and_rule", "alpha"]
 
 _GL_ORDER = 8
@@ -477,40 +477,37 @@ def _intervals(nodes: np.ndarray, g0: float, width: float, most: int):
     return out
 
 
-def _add_support_exact(out: list[np.ndarray], f: "_Factors", weights: list[np.ndarray]) -> None:
-    """Add the support term of the nodes of ``f`` node by node, with the weights of each separation."""
-    nh, n = f.E.shape
-    K = len(f.dinv)
-    lw = np.matmul(f.E.conj()[None, :, :] * f.dinv[:, :, None], f.W)  # (K, p, j')
-    right = (f.E[None, :, :] * f.dinv[:, :, None]).transpose(0, 2, 1).reshape(K * n, nh)
+def _add_support_exact(out: list[np.ndarray], E: np.ndarray, dinv: np.ndarray, W: np.ndarray,
+                       weights: list[np.ndarray]) -> None:
+    """Add the support term of nodes node by node, with the weights of each separation (``E`` the phases,
+    ``dinv`` the ``1/D_m`` at the nodes of the harmonics of ``out``)."""
+    nh, n = E.shape
+    K = len(dinv)
+    lw = np.matmul(E.conj()[None, :, :] * dinv[:, :, None], W)  # (K, p, j')
+    right = (E[None, :, :] * dinv[:, :, None]).transpose(0, 2, 1).reshape(K * n, nh)
     for acc, h in zip(out, weights):
         acc += (h[:, None, None] * lw).transpose(1, 0, 2).reshape(nh, K * n) @ right
 
 
-def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: int, separations=(0.0,),
-                      omega0: float = 0.0, rule: WavenumberRule | None = None, tol: float = 1e-7):
-    """The matrices ``B_d`` of each separation ``d = b - a`` (module notes) and the rule.
+@dataclass
+class _Sums:
+    """A separation's sums over the nodes besides its support term: the diagonal ``sum h / D_m``, column
+    ``m = 0`` and row ``p = 0`` of the support term, and the regularised ``p = m = 0`` entry (all harmonics)."""
 
-    Returns
-    -------
-    blocks : dict float -> ndarray (2M+1, 2M+1)
-        ``alpha_{p-m}(Omega0 + m omega_c; a -> b) = exp(2 pi i (p b - m a)/Lc) B_d[p, m]``.
-    rule : WavenumberRule
-    """
-    seps = sorted(set(float(d) for d in separations), key=abs)
-    if rule is None:
-        rule = build_rule(model, cell, speed, harmonics, omega0, seps, tol)
-        if not rule.converged:
-            warnings.warn(f"wavenumber quadrature did not reach tol = {tol:g} (speed {speed:g} m/s, "
-                          f"{harmonics} harmonics of a {cell.bays}-bay cell)", RuntimeWarning, stacklevel=2)
+    diag: np.ndarray
+    column: np.ndarray
+    row: np.ndarray
+    reg00: complex = 0j
+
+
+def _sum_nodes(model: TrackModel, cell: Cell, speed: float, harmonics: int, seps: list[float], omega0: float,
+               rule: WavenumberRule, tol: float, acc: list[np.ndarray], rows: np.ndarray) -> dict[float, _Sums]:
+    """Add each separation's support term over the rule's nodes to ``acc`` (the harmonics ``rows``, indices
+    ``m + M``, of its rows and columns) and return its other sums."""
     m = _harmonic_range(harmonics)
     nh, n = len(m), cell.bays
     Lc = cell.length
-    support = {d: np.zeros((nh, nh), dtype=complex) for d in seps}
-    diag = {d: np.zeros(nh, dtype=complex) for d in seps}
-    column = {d: np.zeros(nh, dtype=complex) for d in seps}
-    row = {d: np.zeros(nh, dtype=complex) for d in seps}
-    reg00 = dict.fromkeys(seps, 0j)
+    sums = {d: _Sums(*(np.zeros(nh, dtype=complex) for _ in range(3))) for d in seps}
     dk = 2 * np.pi / Lc
 
     def inverse_at(t, harmonics=None):
@@ -518,8 +515,6 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
         return inverse_stiffness(model, t, omega0 - t * speed, mm * (model.spacing / Lc))
 
     E = _support_phases(cell, m)
-
-    acc = [support[d] for d in seps]
     groups = _intervals(rule.nodes, omega0 / speed, _INTERVAL_HARMONICS * dk, _INTERVAL_NODES)
     few = np.concatenate([np.arange(len(rule.nodes))[sl] for sl in groups if sl.stop - sl.start <= 2 * _POINTS]
                          + [np.zeros(0, dtype=int)])
@@ -534,33 +529,100 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
         if isinstance(sl, slice):
             s = far_harmonics.split(gp, inverse_at, _POINTS, _FAR_EPS * tol)
             f = _factors(model, cell, gp, omega0, speed, m[[harmonics]])  # W, reg0, col0, row0: D_0 alone
-            far_harmonics.add_support(live_acc, s, E, f.W, hs)
+            far_harmonics.add_support(live_acc, s.restricted(rows), E[rows], f.W, hs)
             for d, h in zip(live_seps, hs):
-                sums = far_harmonics.weighted_sums(s, np.column_stack([h, h[:, None] * f.col0, h[:, None] * f.row0]))
-                diag[d] += sums[:, 0]
-                column[d] += (sums[:, 1:1 + n] * E.conj()).sum(axis=1)
-                row[d] += (sums[:, 1 + n:] * E).sum(axis=1)
-                reg00[d] += np.dot(h, f.reg0)
+                w = far_harmonics.weighted_sums(s, np.column_stack([h, h[:, None] * f.col0, h[:, None] * f.row0]))
+                sums[d].diag += w[:, 0]
+                sums[d].column += (w[:, 1:1 + n] * E.conj()).sum(axis=1)
+                sums[d].row += (w[:, 1 + n:] * E).sum(axis=1)
+                sums[d].reg00 += np.dot(h, f.reg0)
             continue
         f = _factors(model, cell, gp, omega0, speed, m)
-        _add_support_exact(live_acc, f, hs)
+        _add_support_exact(live_acc, f.E[rows], f.dinv[:, rows], f.W, hs)
         for d, h in zip(live_seps, hs):
-            column[d] += f.column_sum(h)
-            row[d] += f.row_sum(h)
-            diag[d] += h @ f.dinv
-            reg00[d] += np.dot(h, f.reg0)
-    blocks = {}
-    idx = np.arange(nh)
-    for d in seps:  # each block made in its accumulator
-        B = support.pop(d)
-        B[:, harmonics], B[harmonics, :] = column[d], row[d]
-        B *= -1.0 / (2 * np.pi * Lc)
-        B[idx, idx] += diag[d] / (2 * np.pi)
-        B[harmonics, harmonics] = reg00[d]
-        if rule.mirrored:
-            B += B[::-1, ::-1].conj()  # conj() copies: no overlap
-        blocks[d] = B
+            sums[d].column += f.column_sum(h)
+            sums[d].row += f.row_sum(h)
+            sums[d].diag += h @ f.dinv
+            sums[d].reg00 += np.dot(h, f.reg0)
+    return sums
+
+
+def _finish(B: np.ndarray, rows: np.ndarray, harmonics: int, sums: _Sums, Lc: float, mirrored: bool) -> None:
+    """Make ``B_d`` (module notes) of the harmonics ``rows`` in place from its support term ``B`` and its
+    other sums; ``rows`` symmetric (``m`` with ``-m``) where the rule is ``mirrored``."""
+    j0 = np.flatnonzero(rows == harmonics)
+    if j0.size:
+        B[:, j0[0]], B[j0[0], :] = sums.column[rows], sums.row[rows]
+    B *= -1.0 / (2 * np.pi * Lc)
+    idx = np.arange(len(rows))
+    B[idx, idx] += sums.diag[rows] / (2 * np.pi)
+    if j0.size:
+        B[j0[0], j0[0]] = sums.reg00
+    if mirrored:
+        if not np.array_equal(rows[::-1], 2 * harmonics - rows):
+            raise ValueError("the harmonics of a mirrored rule's blocks must hold -m with m")
+        B += B[::-1, ::-1].conj()  # conj() copies: no overlap
+
+
+def _rule_for(model, cell, speed, harmonics, seps, omega0, tol) -> WavenumberRule:
+    rule = build_rule(model, cell, speed, harmonics, omega0, seps, tol)
+    if not rule.converged:
+        warnings.warn(f"wavenumber quadrature did not reach tol = {tol:g} (speed {speed:g} m/s, "
+                      f"{harmonics} harmonics of a {cell.bays}-bay cell)", RuntimeWarning, stacklevel=3)
+    return rule
+
+
+def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: int, separations=(0.0,),
+                      omega0: float = 0.0, rule: WavenumberRule | None = None, tol: float = 1e-7):
+    """The matrices ``B_d`` of each separation ``d = b - a`` (module notes) and the rule.
+
+    Returns
+    -------
+    blocks : dict float -> ndarray (2M+1, 2M+1)
+        ``alpha_{p-m}(Omega0 + m omega_c; a -> b) = exp(2 pi i (p b - m a)/Lc) B_d[p, m]``.
+    rule : WavenumberRule
+    """
+    seps = sorted(set(float(d) for d in separations), key=abs)
+    rule = rule if rule is not None else _rule_for(model, cell, speed, harmonics, seps, omega0, tol)
+    nh = 2 * harmonics + 1
+    rows = np.arange(nh)
+    blocks = {d: np.zeros((nh, nh), dtype=complex) for d in seps}
+    sums = _sum_nodes(model, cell, speed, harmonics, seps, omega0, rule, tol, [blocks[d] for d in seps], rows)
+    for d in seps:
+        _finish(blocks[d], rows, harmonics, sums[d], cell.length, rule.mirrored)
     return blocks, rule
+
+
+def system_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: int, into: dict,
+                  tol: float = 1e-7) -> tuple[dict, WavenumberRule]:
+    """The blocks ``B_d`` of the harmonics ``m != 0`` written into given arrays, for the harmonic balance of
+    the periodic interaction (``Omega0 = 0``) without a copy of its size.
+
+    Parameters
+    ----------
+    into : dict float -> ndarray (2M, 2M)
+        For each separation ``d`` an array (a view into the system matrix, say) that receives ``B_d`` of the
+        harmonics ``m != 0``; its contents are overwritten.
+
+    Returns
+    -------
+    columns : dict float -> ndarray (2M,)
+        ``B_d[p, 0]`` for ``p != 0``.
+    rule : WavenumberRule
+    """
+    seps = sorted(into, key=abs)
+    rule = _rule_for(model, cell, speed, harmonics, seps, 0.0, tol)
+    rows = np.flatnonzero(_harmonic_range(harmonics) != 0)
+    for d in seps:
+        into[d][...] = 0.0
+    sums = _sum_nodes(model, cell, speed, harmonics, seps, 0.0, rule, tol, [into[d] for d in seps], rows)
+    columns = {}
+    for d in seps:
+        _finish(into[d], rows, harmonics, sums[d], cell.length, rule.mirrored)
+        c = sums[d].column * (-1.0 / (2 * np.pi * cell.length))
+        c[harmonics] = sums[d].reg00
+        columns[d] = (c + c[::-1].conj())[rows] if rule.mirrored else c[rows]
+    return columns, rule
 
 
 def moving_receptance_matrices(model: TrackModel, cell: Cell, speed: float, harmonics: int, offsets=(0.0,),

@@ -83,6 +83,12 @@ class FarSplit:
     near: np.ndarray
     exact: np.ndarray
 
+    def restricted(self, rows: np.ndarray) -> "FarSplit":
+        """The split of the harmonics ``rows`` (indices, ascending) alone."""
+        pos = np.searchsorted(rows, self.near)
+        kept = rows[np.minimum(pos, len(rows) - 1)] == self.near if len(rows) else np.zeros(len(self.near), bool)
+        return FarSplit(self.basis, self.at_points[:, rows], pos[kept], self.exact[:, kept])
+
 
 def split(nodes: np.ndarray, inverse_at, r: int, eps: float, samples: int = 4) -> FarSplit:
     """Interpolate ``1/D_m`` over the span of ``nodes`` (K,) from ``r`` Chebyshev points;

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import time
 import warnings
 from dataclasses import asdict, dataclass
 from typing import Protocol
@@ -38,6 +39,7 @@ from .parameters import Parameters
 from .track import TrackModel
 
 __all__ = [
+    "receptance_system",
     "InteractionResult",
     "LossOfContactWarning",
     "OperatorStore",
@@ -45,7 +47,7 @@ __all__ = [
     "operator_key",
 ]
 
-_CACHE_VERSION = 1
+_CACHE_VERSION = 2  # 2: a cell's entry is its system and columns m = 0 (WheelTrackInteraction)
 
 
 class OperatorStore(Protocol):
@@ -73,6 +75,17 @@ def operator_key(model: TrackModel, speed: float, harmonics: int, offsets, tol: 
     if cell is not None:
         desc["cell"] = asdict(cell)
     return hashlib.sha256(json.dumps(desc, sort_keys=True).encode()).hexdigest()[:24]
+
+
+def receptance_system(A: np.ndarray, keep: np.ndarray) -> np.ndarray:
+    """The receptance part of the harmonic balance (W n, W n): ``A[v, w]`` of the harmonics ``keep`` (n of
+    them) in block ``(v, w)``, C-ordered."""
+    nw, n = A.shape[0], int(keep.sum())
+    S = np.empty((nw * n, nw * n), dtype=complex)
+    for v in range(nw):
+        for w in range(nw):
+            S[v * n:(v + 1) * n, w * n:(w + 1) * n] = A[v, w][np.ix_(keep, keep)]
+    return S
 
 
 class LossOfContactWarning(RuntimeWarning):
@@ -165,8 +178,16 @@ class WheelTrackInteraction:
         self.W = params.wheel.static_load_N  # default static load of every wheel
         self.x = np.arange(self.N) * self.L / self.N
         self.omega_s = 2 * np.pi * self.speed / self.L
-        self.receptances = self._receptances(cache)
-        self._assemble()
+        m = np.arange(-self.M, self.M + 1)
+        self._m, self._keep = m, m != 0
+        self.rule_nodes: int | None = None  # nodes of a cell's wavenumber rule, when built here
+        self.factorisation_s = 0.0  # seconds of the LU factorisation
+        if cell is None:
+            self.receptances = self._receptances(cache)
+            self._assemble()
+        else:
+            self.receptances = None  # the cell's system is built in place (_assemble_cell)
+            self._assemble_cell(cache)
 
     # ------------------------------------------------------------ build
     def _receptances(self, cache: OperatorStore | None) -> np.ndarray:
@@ -185,32 +206,81 @@ class WheelTrackInteraction:
         return A
 
     def _assemble(self) -> None:
-        A = self.receptances
-        nw, M = len(self.offsets), self.M
-        m = np.arange(-M, M + 1)
-        keep = m != 0
-        self._m = m
-        self._keep = keep
-        # Factorised in place: the receptances and one matrix of the system are all it holds.
-        self._lu = lu_factor(self.system_matrix(), overwrite_a=True)
+        A, keep = self.receptances, self._keep
+        nw, n = len(self.offsets), int(keep.sum())
+        S = self._add_own(receptance_system(A, keep))
+        self._factorise(S)
         # Parametric excitation of a unit static load on each wheel w, through the m = 0 column.
-        n = int(keep.sum())
-        self._rhs_unit_load = -A[:, :, keep, M].transpose(1, 0, 2).reshape(nw, nw * n)
+        self._rhs_unit_load = -A[:, :, keep, self.M].transpose(1, 0, 2).reshape(nw, nw * n)
+
+    def _assemble_cell(self, cache: OperatorStore | None) -> None:
+        """The cell's system without the receptances: the blocks of each wheel separation are integrated
+        into the system matrix itself (:func:`.cell_moving_load.system_blocks`), which is then factorised in
+        place.  A ``cache`` keeps the receptance part of the system with the columns ``m = 0`` below it."""
+        tol = self.params.numerics.quadrature_tol
+        key = operator_key(self.model, self.speed, self.M, self.offsets, tol, self.cell)
+        nw, n = len(self.offsets), int(self._keep.sum())
+        P = cache.get(key) if cache is not None else None
+        if P is None:
+            P = self._cell_receptance_system()
+            if cache is not None:
+                cache.put(key, P)
+        S = P[:nw * n] if cache is None else P[:nw * n].copy()  # the cached part is not factorised
+        self._rhs_unit_load = -P[nw * n:].copy()
+        self._factorise(self._add_own(S))
+
+    def _cell_receptance_system(self) -> np.ndarray:
+        """The receptance part of the cell's system (W 2M, W 2M) stacked on the columns ``m = 0`` of the
+        receptances (W, W 2M): ``P[v n + i, w n + j] = A[v, w, p_i, p_j]``, ``P[W n + w, v n + i] =
+        A[v, w, p_i, 0]`` (``p`` the harmonics ``!= 0``)."""
+        from .cell_moving_load import system_blocks
+
+        nw, n, L = len(self.offsets), int(self._keep.sum()), self.L
+        a = self.offsets
+        sep = np.round(a[:, None] - a[None, :], 12)
+        P = np.empty((nw * n + nw, nw * n), dtype=complex)
+        block = lambda v, w: P[v * n:(v + 1) * n, w * n:(w + 1) * n]  # noqa: E731
+        first = {}
+        for v in range(nw):
+            for w in range(nw):
+                first.setdefault(float(sep[v, w]), (v, w))
+        columns, rule = system_blocks(self.model, self.cell, self.speed, self.M,
+                                      {d: block(*vw) for d, vw in first.items()}, self.params.numerics.quadrature_tol)
+        self.rule_nodes = len(rule.nodes)
+        phase = np.exp(2j * np.pi * self._m[self._keep][None, :] * a[:, None] / L)  # (W, 2M)
+        for v in range(nw):  # the pairs that share a separation first, from its block still without phases
+            for w in range(nw):
+                d = float(sep[v, w])
+                if (v, w) != first[d]:
+                    block(v, w)[...] = phase[v][:, None] * block(*first[d]) * phase[w].conj()[None, :]
+                P[nw * n + w, v * n:(v + 1) * n] = phase[v] * columns[d]
+        for d, (v, w) in first.items():
+            block(v, w)[...] *= phase[v][:, None] * phase[w].conj()[None, :]
+        return P
+
+    def _add_own(self, S: np.ndarray) -> np.ndarray:
+        """Each wheel's contact spring and inverse wheel receptance added to the diagonal of ``S``, in place."""
+        nw = len(self.offsets)
+        mp = self._m[self._keep]
+        own = 1.0 / self.params.contact.stiffness_N_m \
+            - 1.0 / (self.params.wheel.mass_kg * (mp * self.omega_s) ** 2)
+        S[np.arange(len(S)), np.arange(len(S))] += np.tile(own, nw)
+        return S
+
+    def _factorise(self, S: np.ndarray) -> None:
+        """LU factors of ``S`` (C-ordered) in place: those of ``S^T``, whose memory is Fortran-ordered, and
+        the solves transposed."""
+        t0 = time.perf_counter()
+        self._lu = lu_factor(S.T, overwrite_a=True, check_finite=False)
+        self.factorisation_s = time.perf_counter() - t0
 
     def system_matrix(self) -> np.ndarray:
         """The matrix of the harmonic balance (W 2M, W 2M): the receptances of harmonics ``m != 0`` between
-        the wheels, with each wheel's contact spring and inverse wheel receptance on the diagonal."""
-        A, keep = self.receptances, self._keep
-        nw, n = len(self.offsets), int(keep.sum())
-        S = np.empty((nw * n, nw * n), dtype=complex)
-        for v in range(nw):
-            for w in range(nw):
-                S[v * n:(v + 1) * n, w * n:(w + 1) * n] = A[v, w][np.ix_(keep, keep)]
-        mp = self._m[keep]
-        own = 1.0 / self.params.contact.stiffness_N_m \
-            - 1.0 / (self.params.wheel.mass_kg * (mp * self.omega_s) ** 2)
-        S[np.arange(nw * n), np.arange(nw * n)] += np.tile(own, nw)
-        return S
+        the wheels, with each wheel's contact spring and inverse wheel receptance on the diagonal.  A cell's
+        is built anew (its receptances are not kept)."""
+        if self.receptances is None:
+            return self._add_own(self._cell_receptance_system()[:len(self.offsets) * int(self._keep.sum())])
+        return self._add_own(receptance_system(self.receptances, self._keep))
 
     # ------------------------------------------------------------ solve
     def roughness_harmonics(self, roughness: np.ndarray) -> np.ndarray:
@@ -251,7 +321,7 @@ class WheelTrackInteraction:
             Warns :class:`LossOfContactWarning` if any force is <= 0.
         """
         loads = self.static_loads(static_load)
-        return self._result(lu_solve(self._lu, self._rhs(roughness, loads)), loads)
+        return self._result(lu_solve(self._lu, self._rhs(roughness, loads), trans=1, check_finite=False), loads)
 
     def solve_unfactorised(self, roughness: np.ndarray | None = None, static_load=None) -> InteractionResult:
         """The same solution by a fresh dense solve (reference for benchmarks and tests)."""

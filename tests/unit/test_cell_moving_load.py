@@ -209,3 +209,33 @@ def test_each_panel_holds_exactly_the_entries_of_its_window():
     np.testing.assert_array_equal(chunk[pos[used]], entry[slots.cols[used]])
     with pytest.raises(ValueError, match="slots"):
         cm._window_columns(a, b, dg, od, nseps, ncols, (3, 9))
+
+
+def test_the_cells_system_built_in_place_is_that_of_its_receptances():
+    """The interaction integrates a cell's separation blocks into its system matrix (system_blocks), each
+    block once, the pairs sharing a separation phased from it; the system and the static load's columns
+    agree with those made from the receptance matrices (matrices_and_rule), and the in-place factors solve
+    it.  Three wheels 0.83 m apart (two pairs share each of +-0.83 m), an unequal cell; a cached system is
+    not factorised in the cache."""
+    from railrough.components.interaction import WheelTrackInteraction, receptance_system
+    from railrough.components.operator_cache import OperatorCache
+
+    params = load_parameters().replace(**{**SMALL, "numerics.quadrature_tol": 1e-8,
+                                                   "operation.wheel_offsets_m": [0.0, 0.83, 1.66]})
+    cache = OperatorCache()
+    built = WheelTrackInteraction(params, cell=UNEQUAL, cache=cache)
+    A, _ = cm.matrices_and_rule(built.model, UNEQUAL, built.speed, built.M, tuple(built.offsets), tol=1e-8)
+    keep = built._keep
+    S = built.system_matrix()
+    own = S - receptance_system(A, keep)
+    scale = np.abs(A).max()
+    np.testing.assert_allclose(own - np.diag(np.diag(own)), 0, atol=1e-12 * scale)
+    nw, n = 3, int(keep.sum())
+    ref_rhs = -A[:, :, keep, built.M].transpose(1, 0, 2).reshape(nw, nw * n)
+    np.testing.assert_allclose(built._rhs_unit_load, ref_rhs, rtol=0, atol=1e-12 * scale)
+    r = 1e-6 * np.random.default_rng(8).normal(size=built.N)
+    f = built.solve(r).force
+    np.testing.assert_allclose(f, built.solve_unfactorised(r).force, rtol=0, atol=1e-9 * np.ptp(f))
+    again = WheelTrackInteraction(params, cell=UNEQUAL, cache=cache)
+    assert cache.hits == 1
+    np.testing.assert_array_equal(again.solve(r).force, f)
