@@ -561,7 +561,17 @@ def _finish(B: np.ndarray, rows: np.ndarray, harmonics: int, sums: _Sums, Lc: fl
     if mirrored:
         if not np.array_equal(rows[::-1], 2 * harmonics - rows):
             raise ValueError("the harmonics of a mirrored rule's blocks must hold -m with m")
-        B += B[::-1, ::-1].conj()  # conj() copies: no overlap
+        _add_mirror(B)
+
+
+def _add_mirror(B: np.ndarray, rows: int = 256) -> None:
+    """``B += B[::-1, ::-1].conj()`` in place, a few rows and their mirrors at a time (no copy of ``B``)."""
+    n = len(B)
+    for i in range(0, (n + 1) // 2, rows):
+        j = min(i + rows, (n + 1) // 2)
+        top = B[i:j] + B[n - j:n - i][::-1, ::-1].conj()  # rows i..j-1 and their mirrors n-1-i..n-j
+        B[n - j:n - i] = top[::-1, ::-1].conj()
+        B[i:j] = top
 
 
 def _rule_for(model, cell, speed, harmonics, seps, omega0, tol) -> WavenumberRule:
@@ -593,16 +603,19 @@ def separation_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: in
     return blocks, rule
 
 
-def system_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: int, into: dict,
+def system_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: int, separations, allocate,
                   tol: float = 1e-7) -> tuple[dict, WavenumberRule]:
     """The blocks ``B_d`` of the harmonics ``m != 0`` written into given arrays, for the harmonic balance of
     the periodic interaction (``Omega0 = 0``) without a copy of its size.
 
     Parameters
     ----------
-    into : dict float -> ndarray (2M, 2M)
-        For each separation ``d`` an array (a view into the system matrix, say) that receives ``B_d`` of the
-        harmonics ``m != 0``; its contents are overwritten.
+    separations : sequence of float
+        The wheel separations ``d``.
+    allocate : callable
+        ``allocate()`` returns for each separation an array (2M, 2M) (a view into the system matrix, say)
+        that receives ``B_d`` of the harmonics ``m != 0``, its contents overwritten.  It is called once the
+        rule is built, so that the rule's bisection and the arrays are not held at once.
 
     Returns
     -------
@@ -610,8 +623,9 @@ def system_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: int, i
         ``B_d[p, 0]`` for ``p != 0``.
     rule : WavenumberRule
     """
-    seps = sorted(into, key=abs)
+    seps = sorted(set(float(d) for d in separations), key=abs)
     rule = _rule_for(model, cell, speed, harmonics, seps, 0.0, tol)
+    into = allocate()
     rows = np.flatnonzero(_harmonic_range(harmonics) != 0)
     for d in seps:
         into[d][...] = 0.0

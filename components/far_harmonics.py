@@ -131,7 +131,9 @@ def add_support(out: list[np.ndarray], s: FarSplit, E: np.ndarray, W: np.ndarray
     pairs = (s.basis[:, :, None] * s.basis[:, None, :]).reshape(K, r * r)
     for acc, h in zip(out, weights):
         q = (pairs.T @ (h[:, None] * W.reshape(K, n * n))).reshape(r, r, n, n).transpose(0, 2, 1, 3)
-        acc += (xh @ q.reshape(r * n, r * n)) @ yh
+        xq = xh @ q.reshape(r * n, r * n)
+        for i in range(0, nh, _ROWS):  # a few rows at a time: no temporary of acc's size
+            acc[i:i + _ROWS] += xq[i:i + _ROWS] @ yh
     if not len(N):
         return
     nn = len(N)
@@ -152,8 +154,10 @@ def add_support(out: list[np.ndarray], s: FarSplit, E: np.ndarray, W: np.ndarray
         acc[:, N] += xh @ cols[i]
 
 
+#: Rows of one product of the far-far term (its temporary holds this many rows of a block).
+_ROWS = 512
 #: Nodes of one pass of :func:`_near_near` (its temporary holds this many ``|N| x |N|`` matrices).
-_NEAR_NODES = 128
+_NEAR_NODES = 32
 #: Weight columns from which the nodes' near-near products are formed once (:func:`_near_near`, bound by
 #: writing ``K |N|^2`` values) rather than summed per column with inner dimension ``K n`` (``n`` times the
 #: operations per column).

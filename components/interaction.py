@@ -238,21 +238,28 @@ class WheelTrackInteraction:
         nw, n, L = len(self.offsets), int(self._keep.sum()), self.L
         a = self.offsets
         sep = np.round(a[:, None] - a[None, :], 12)
-        P = np.empty((nw * n + nw, nw * n), dtype=complex)
-        block = lambda v, w: P[v * n:(v + 1) * n, w * n:(w + 1) * n]  # noqa: E731
         first = {}
         for v in range(nw):
             for w in range(nw):
                 first.setdefault(float(sep[v, w]), (v, w))
-        columns, rule = system_blocks(self.model, self.cell, self.speed, self.M,
-                                      {d: block(*vw) for d, vw in first.items()}, self.params.numerics.quadrature_tol)
+        system = []
+
+        def allocate():  # once the rule is built
+            system.append(np.empty((nw * n + nw, nw * n), dtype=complex))
+            return {d: block(*vw) for d, vw in first.items()}
+
+        block = lambda v, w: system[0][v * n:(v + 1) * n, w * n:(w + 1) * n]  # noqa: E731
+        columns, rule = system_blocks(self.model, self.cell, self.speed, self.M, list(first), allocate,
+                                      self.params.numerics.quadrature_tol)
+        P = system[0]
         self.rule_nodes = len(rule.nodes)
         phase = np.exp(2j * np.pi * self._m[self._keep][None, :] * a[:, None] / L)  # (W, 2M)
         for v in range(nw):  # the pairs that share a separation first, from its block still without phases
             for w in range(nw):
                 d = float(sep[v, w])
                 if (v, w) != first[d]:
-                    block(v, w)[...] = phase[v][:, None] * block(*first[d]) * phase[w].conj()[None, :]
+                    np.multiply(block(*first[d]), phase[v][:, None], out=block(v, w))
+                    block(v, w)[...] *= phase[w].conj()[None, :]
                 P[nw * n + w, v * n:(v + 1) * n] = phase[v] * columns[d]
         for d, (v, w) in first.items():
             block(v, w)[...] *= phase[v][:, None] * phase[w].conj()[None, :]
