@@ -171,8 +171,8 @@ def test_libcosim_runs_the_ssp_of_a_cell_like_the_fmu_backend(tmp_path, libcosim
 def test_a_costly_cell_is_said_before_the_run_with_a_wavelength_that_is_not():
     import re
 
-    ten = {"cell": {"bays": 20, "spacing_sd": 0.05}}
-    said = [w for w in load_scenario(ten).warnings if w.startswith("cell.bays = 20")]
+    ten = {"cell": {"bays": 30, "spacing_sd": 0.05}}
+    said = [w for w in load_scenario(ten).warnings if w.startswith("cell.bays = 30")]
     assert len(said) == 1 and "min" in said[0] and "GiB" in said[0], said
     hint = float(re.search(r"numerics.min_wavelength_m = ([0-9.]+) takes about", said[0]).group(1))
     assert 0.005 < hint <= 0.05
