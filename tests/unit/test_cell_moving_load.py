@@ -239,3 +239,22 @@ def test_the_cells_system_built_in_place_is_that_of_its_receptances():
     again = WheelTrackInteraction(params, cell=UNEQUAL, cache=cache)
     assert cache.hits == 1
     np.testing.assert_array_equal(again.solve(r).force, f)
+
+
+def test_a_panels_window_keeps_its_width_inside_the_harmonics():
+    """_Roots: each initial panel's window of checked harmonics spans the harmonics within 16 bay harmonics
+    of g' = 0 on it, and near the ends of the harmonics (or beyond them, on the mapped tail) it keeps that
+    width inside them rather than shrinking; the mapped tail's is that of a panel one spacing wide."""
+    cell = Cell.scattered(4, 0.6, 0.05, seed=2)
+    harmonics = 70  # fewer than the 2 x 16 x 4 of a full window: the ends matter
+    # the whole line, as for Omega0 != 0 (at Omega0 = 0 the rule keeps g' >= 0)
+    lo, hi, kind, tails = ref._initial_panels(cell.length, harmonics, 1e-3, (0.0,), cm._cross_reach(cell, harmonics), 1)
+    roots = cm._Roots(lo, hi, kind, tails, 2 * np.pi / cell.length, cm._WINDOW * cell.bays, harmonics)
+    a, b = roots.window(lo, hi, kind)
+    assert np.all(a >= 0) and np.all(b <= 2 * harmonics)
+    width = np.minimum(2 * harmonics, 2 * cm._WINDOW * cell.bays)
+    assert np.all(b - a >= width)  # never narrower than a full window (or all the harmonics)
+    assert np.all(b[kind != 0] - a[kind != 0] <= 2 * cm._WINDOW * cell.bays + 2)
+    # the panel at g' = 3.2 spacings holds at least the harmonics m with |3.2 + m| <= 64: m from -67 to 60
+    i = np.flatnonzero((kind == 0) & (lo <= 3.2 * 2 * np.pi / cell.length) & (hi > 3.2 * 2 * np.pi / cell.length))[0]
+    assert a[i] <= harmonics - 67 and b[i] >= harmonics + 60

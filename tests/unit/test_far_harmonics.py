@@ -28,7 +28,7 @@ def test_a_pole_off_the_interval_is_interpolated_geometrically():
     assert errors[1] < errors[0] * rho**-3 and errors[2] < errors[1] * rho**-3
 
 
-def _case(seed=3, K=300, nh=23, n=3, r=12):
+def _case(seed=3, K=300, nh=23, n=3, r=12, separations=(0.0, 1.37)):
     """Nodes on [2, 5]; harmonics with poles near the nodes (near) or far from them, phases, W, weights."""
     rng = np.random.default_rng(seed)
     nodes = np.sort(rng.uniform(2.0, 5.0, K))
@@ -38,7 +38,7 @@ def _case(seed=3, K=300, nh=23, n=3, r=12):
         return 1.0 / (t[:, None] - z[None, :])
     E = np.exp(2j * np.pi * rng.uniform(size=(nh, n)))
     W = rng.normal(size=(K, n, n)) + 1j * rng.normal(size=(K, n, n))
-    weights = [rng.uniform(size=K) * np.exp(1j * nodes * d) for d in (0.0, 1.37)]
+    weights = [rng.uniform(size=K) * np.exp(1j * nodes * d) for d in separations]
     return nodes, inverse_at, E, W, weights, poles, r
 
 
@@ -48,8 +48,12 @@ def _direct(dinv, E, W, h):
     return np.einsum("k,kpj,kjl,kml->pm", h, x, W, y)
 
 
-def test_the_interval_sum_equals_the_node_by_node_sum():
-    nodes, inverse_at, E, W, weights, poles, r = _case()
+@pytest.mark.parametrize("separations", [(0.0, 1.37), (0.0, 1.37, -1.37, 3.3, -3.3, 0.4)])
+def test_the_interval_sum_equals_the_node_by_node_sum(separations):
+    """Two separations take the near-near products one per separation, six form each node's once (both
+    paths of add_support)."""
+    assert (len(separations) >= fh._NEAR_PRODUCTS) == (len(separations) == 6)
+    nodes, inverse_at, E, W, weights, poles, r = _case(separations=separations)
     dinv = inverse_at(nodes)
     s = fh.split(nodes, inverse_at, r, 1e-10)
     close = np.flatnonzero((poles.real > -1) & (poles.real < 8))
