@@ -118,7 +118,7 @@ def case(wheels: int, harmonics: int, speed: float, repeat: int, updates: int) -
         fast.solve_unfactorised(r)
     t_dense = (time.perf_counter() - t0) / n_dense
     print(f"3. roughness update: {t_lu * 1e3:8.3f} ms   baseline (dense solve, no reuse) "
-          f"{t_dense * 1e3:8.3f} ms   speed-up x{t_dense / t_lu:6.1f}   (system size {fast.system_matrix().shape[0]})")
+          f"{t_dense * 1e3:8.3f} ms   speed-up x{t_dense / t_lu:6.1f}   (system size {len(fast.offsets) * 2 * fast.M})")
 
 
 def _block(params, interaction) -> float:
@@ -167,6 +167,7 @@ def cells(bays: list[int], per_bay: int, speed: float, wheels: int = 1) -> None:
               f"LU {interaction.factorisation_s:.2f} s; peak memory {peak / 2**30:.2f} GiB (matrices and the "
               f"factorised operator); a growth block {block * 1e3:.1f} ms = {block / block1:.1f} x one bay's")
         del interaction
+
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

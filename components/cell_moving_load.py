@@ -362,11 +362,12 @@ class _Slots:
     kind: np.ndarray
     index: np.ndarray
 
-    def positions(self, first: tuple[int, int], counts: tuple[int, int]) -> np.ndarray:
-        """Each slot's column among a chunk's proxies (:func:`_proxy` of ``counts`` diagonals and
-        off-diagonals from positions ``first``: per separation those of ``dg`` then ``od``, then the point
-        diagonals)."""
-        within = np.where(self.kind == 0, self.index - first[0], counts[0] + self.index - first[1])
+    def positions(self, panels, first: tuple[int, int], counts: tuple[int, int]) -> np.ndarray:
+        """Each slot's column, for the ``panels`` (an index) of a chunk, among the chunk's proxies
+        (:func:`_proxy` of ``counts`` diagonals and off-diagonals from positions ``first``: per separation
+        those of ``dg`` then ``od``, then the point diagonals)."""
+        index = self.index[panels]
+        within = np.where(self.kind == 0, index - first[0], counts[0] + index - first[1])
         return self.block * (counts[0] + counts[1]) + within
 
 
@@ -441,8 +442,8 @@ def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omeg
             g, wt = _map(lo_[sl], hi_[sl], kind_[sl], x, w, tails[kind_[sl]][:, None])
             vals = _proxy(model, cell, g.ravel(), omega0, speed, m, seps, harmonics, dg[sub[0]], od[sub[1]])
             ints = np.matmul(wt[:, None, :], vals.reshape(g.shape + (-1,)))[:, 0]
-            pos = _Slots(slots.cols[sl], slots.block, slots.kind, slots.index[sl]).positions(
-                (int(np.argmax(sub[0])), int(np.argmax(sub[1]))), (int(sub[0].sum()), int(sub[1].sum())))
+            pos = slots.positions(sl, (int(np.argmax(sub[0])), int(np.argmax(sub[1]))),
+                                  (int(sub[0].sum()), int(sub[1].sum())))
             used = slots.cols[sl] < ncols
             out[sl] = np.where(used, np.take_along_axis(ints, np.where(used, pos, 0), axis=1), 0.0)
         return out, slots.cols
@@ -515,6 +516,7 @@ def _sum_nodes(model: TrackModel, cell: Cell, speed: float, harmonics: int, seps
         return inverse_stiffness(model, t, omega0 - t * speed, mm * (model.spacing / Lc))
 
     E = _support_phases(cell, m)
+    E_rows = E[rows]
     groups = _intervals(rule.nodes, omega0 / speed, _INTERVAL_HARMONICS * dk, _INTERVAL_NODES)
     few = np.concatenate([np.arange(len(rule.nodes))[sl] for sl in groups if sl.stop - sl.start <= 2 * _POINTS]
                          + [np.zeros(0, dtype=int)])
@@ -529,7 +531,7 @@ def _sum_nodes(model: TrackModel, cell: Cell, speed: float, harmonics: int, seps
         if isinstance(sl, slice):
             s = far_harmonics.split(gp, inverse_at, _POINTS, _FAR_EPS * tol)
             f = _factors(model, cell, gp, omega0, speed, m[[harmonics]])  # W, reg0, col0, row0: D_0 alone
-            far_harmonics.add_support(live_acc, s.restricted(rows), E[rows], f.W, hs)
+            far_harmonics.add_support(live_acc, s.restricted(rows), E_rows, f.W, hs)
             for d, h in zip(live_seps, hs):
                 w = far_harmonics.weighted_sums(s, np.column_stack([h, h[:, None] * f.col0, h[:, None] * f.row0]))
                 sums[d].diag += w[:, 0]
@@ -538,7 +540,7 @@ def _sum_nodes(model: TrackModel, cell: Cell, speed: float, harmonics: int, seps
                 sums[d].reg00 += np.dot(h, f.reg0)
             continue
         f = _factors(model, cell, gp, omega0, speed, m)
-        _add_support_exact(live_acc, f.E[rows], f.dinv[:, rows], f.W, hs)
+        _add_support_exact(live_acc, E_rows, f.dinv[:, rows], f.W, hs)
         for d, h in zip(live_seps, hs):
             sums[d].column += f.column_sum(h)
             sums[d].row += f.row_sum(h)

@@ -204,7 +204,8 @@ def test_each_panel_holds_exactly_the_entries_of_its_window():
     entry = col_m + 10_000 * np.concatenate([np.r_[np.zeros(len(dg)), np.ones(len(od))]] * nseps
                                             + [np.zeros(len(dg))]).astype(int) \
         + 100_000 * np.repeat(np.arange(nseps + 1), [len(dg) + len(od)] * nseps + [len(dg)])
-    pos = slots.positions((int(np.argmax(sub[0])), int(np.argmax(sub[1]))), (int(sub[0].sum()), int(sub[1].sum())))
+    pos = slots.positions(slice(None), (int(np.argmax(sub[0])), int(np.argmax(sub[1]))),
+                          (int(sub[0].sum()), int(sub[1].sum())))
     used = slots.cols < ncols
     np.testing.assert_array_equal(chunk[pos[used]], entry[slots.cols[used]])
     with pytest.raises(ValueError, match="slots"):
