@@ -357,8 +357,9 @@ PHYSICS: tuple[Declaration, ...] = (
     D("contact.poisson_ratio", "real", 0.0, "1", "[0, 0.5)",
       "Poisson's ratio for contact; 0: derived from the rail's E and G, nu = E/(2G) - 1", RAILROUGH, why='solids, up to but not reaching the incompressible 0.5, where E* has no meaning'),
     D("contact.model", "choice", "carter", "1", "",
-      "tangential contact model: quasi-steady Carter, transient 2D (Kalker) or FASTSIM", "paper Sec. 3",
-      choices=("carter", "transient2d", "fastsim")),
+      "contact model: quasi-steady 2D on the actual profile (half-plane normal contact, steady rolling), "
+      "quasi-steady Carter on a Hertz patch, transient 2D (Kalker) or FASTSIM", "paper Sec. 3",
+      choices=("steady2d", "carter", "transient2d", "fastsim")),
     D("operation.speed_m_s", "real", 40.0, "m/s", "[1, 150]", "train speed c", "paper Sec. 3.3",
       why="from walking pace to 540 km/h; below 1 m/s the wavenumber quadrature of the moving loads slows by "
           "orders of magnitude (Table 1: 0.2 s at 0.1 m/s, 16 s at 0.002 m/s, 165 s at 0.001 m/s, with its "

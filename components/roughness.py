@@ -124,10 +124,18 @@ def remove_mean(roughness: Any) -> np.ndarray:
     return r - r.mean()
 
 
-def integrate_block(roughness: Any, wear: Any, passages: float) -> np.ndarray:
+def integrate_block(roughness: Any, wear: Any, passages: float, relaxation: Any = None) -> np.ndarray:
     """Roughness after a block of ``passages`` passages with constant wear per passage.
 
-    ``r_new = r - h w``, then the mean is removed (paper, Sec. 4.1).
+    ``r_new = r - h w``, then the mean is removed (paper, Sec. 4.1).  With ``relaxation``, the
+    part of the wear that is the contact's own response to each harmonic of the profile,
+    ``w_n = T_n r_n + ...``, is integrated implicitly (backward Euler on it, the rest explicit):
+
+        r_n' = (r_n - h (w_n - T_n r_n)) / (1 + h T_n).
+
+    A contact wears short wavelengths away in fewer passages than a block holds (``Re T_n > 0``,
+    docs/contact.md "Blocks and the contact's own damping"); explicit, such a harmonic would grow
+    once ``|1 - h T_n| > 1``.  Only harmonics with ``Re T_n > 0`` are treated so.
 
     Parameters
     ----------
@@ -137,6 +145,9 @@ def integrate_block(roughness: Any, wear: Any, passages: float) -> np.ndarray:
         Rail wear depth per passage [m]; positive removes material.
     passages : float
         Block size ``h`` (number of passages, >= 0).
+    relaxation : (N // 2,) complex array, optional
+        ``T_n`` for the harmonics ``n = 1 .. N // 2`` [1 per passage]: the wear per passage of the
+        contact's response to a unit harmonic ``n`` of the profile (``rfft`` convention).
 
     Returns
     -------
@@ -150,8 +161,19 @@ def integrate_block(roughness: Any, wear: Any, passages: float) -> np.ndarray:
     h = float(passages)
     if not math.isfinite(h) or h < 0.0:
         raise ValueError(f"passages = {passages!r}: must be finite and >= 0")
-    new = r - h * w
-    return new - new.mean()
+    if relaxation is None:
+        new = r - h * w
+        return new - new.mean()
+    T = np.asarray(relaxation, dtype=complex)
+    if T.shape != (r.size // 2,):
+        raise ValueError(f"relaxation has {T.size} harmonics, the profile {r.size // 2}")
+    T = np.where(T.real > 0.0, T, 0.0)
+    if r.size % 2 == 0:
+        T[-1] = T[-1].real  # the Nyquist harmonic is real
+    rh, wh = np.fft.rfft(r), np.fft.rfft(w)
+    out = np.zeros_like(rh)
+    out[1:] = (rh[1:] - h * (wh[1:] - T * rh[1:])) / (1.0 + h * T)
+    return np.fft.irfft(out, n=r.size)
 
 
 def rms(roughness: Any) -> float:
@@ -547,9 +569,9 @@ class RoughnessState:
         self.length_m = float(length_m)
         self.passages = float(passages)
 
-    def advance(self, wear: Any, passages: float) -> np.ndarray:
-        """Apply a block of ``passages`` passages with wear per passage ``wear``."""
-        self.profile = integrate_block(self.profile, wear, passages)
+    def advance(self, wear: Any, passages: float, relaxation: Any = None) -> np.ndarray:
+        """Apply a block of ``passages`` passages with wear per passage ``wear`` (:func:`integrate_block`)."""
+        self.profile = integrate_block(self.profile, wear, passages, relaxation)
         self.passages += float(passages)
         return self.profile
 

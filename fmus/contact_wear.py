@@ -3,8 +3,12 @@
 Inputs ``force[w,i]`` (N), ``roughness[i]`` (m), and per block the
 vehicle's ``creepage_long[w]``, ``creepage_lat[w]``, ``spin[w]`` (1/m),
 ``speed_m_s`` and ``static_load_N[w]`` (start values: the scenario's); outputs
-``wear[i]`` (m per passage) and the diagnostics ``wear_mean``, ``wear_max``
-(m), and ``saturated`` (a creepage at or beyond saturation somewhere).  Wraps
+``wear[i]`` (m per passage), the contact's own response to each harmonic of the
+profile ``wear_relaxation_re[n]``, ``wear_relaxation_im[n]`` (per passage; the
+store integrates that part implicitly; measured once per speed, loads and
+creepages, :func:`railrough.components.contact.wear.wear_relaxation`) and the
+diagnostics ``wear_mean``, ``wear_max`` (m), and ``saturated`` (a creepage at or
+beyond saturation somewhere).  Wraps
 :func:`railrough.components.contact.wear.passage_wear`; stateless.  A
 negative input force (a wheel that the linearised track model lifts off the
 rail) counts as no contact.
@@ -17,6 +21,9 @@ import numpy as np
 from ._scenario import ScenarioSlave
 
 __all__ = ["ContactWear"]
+
+#: Responses (one per speed, loads and creepages) kept by one instance.
+RELAXATIONS_HELD = 16
 
 
 class ContactWear(ScenarioSlave):
@@ -33,13 +40,16 @@ class ContactWear(ScenarioSlave):
         self.creepage_long, self.creepage_lat, self.spin = (arrays[n] for n in ("creepage_long", "creepage_lat",
                                                                                "spin"))
         self.static_load = arrays["static_load_N"]
+        self.relaxation_re, self.relaxation_im = arrays["wear_relaxation_re"], arrays["wear_relaxation_im"]
         self.params = None
+        self._relaxations: dict[tuple, object] = {}
 
     def initialise(self) -> None:
         self.params = self.build_parameters()
+        self._relaxations = {}
 
     def compute(self) -> None:
-        from ..components.contact.wear import passage_wear, saturation_creepage
+        from ..components.contact.wear import passage_wear, saturation_creepage, wear_relaxation
 
         speed, loads = float(self._scalars["speed_m_s"]), self.static_load
         # A negative force of the linearised contact is a wheel off the rail: no contact, no wear there
@@ -48,6 +58,16 @@ class ContactWear(ScenarioSlave):
         wear = passage_wear(self.params, force, self.roughness, self.creepage_long, self.creepage_lat,
                             self.spin, speed=speed, static_load=loads)
         self.wear[:] = wear
+        key = (speed, *loads, *self.creepage_long, *self.creepage_lat, *self.spin)
+        T = self._relaxations.get(key)
+        if T is None:
+            if len(self._relaxations) >= RELAXATIONS_HELD:
+                self._relaxations.pop(next(iter(self._relaxations)))
+            T = self._relaxations[key] = wear_relaxation(self.params, self.creepage_long.copy(),
+                                                         self.creepage_lat.copy(), self.spin.copy(), speed=speed,
+                                                         static_load=loads.copy())
+        self.relaxation_re[:] = T.real
+        self.relaxation_im[:] = T.imag
         self._scalars["wear_mean"] = float(wear.mean())
         self._scalars["wear_max"] = float(wear.max())
         creepage = (self.creepage_long**2 + self.creepage_lat**2) ** 0.5

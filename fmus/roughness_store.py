@@ -1,6 +1,8 @@
 """RoughnessStore FMU: the rail profile integrated over blocks of passages.
 
-Input ``wear[i]`` (rail wear depth per passage, m); outputs ``roughness[i]``
+Inputs ``wear[i]`` (rail wear depth per passage, m) and the contact's own
+response to each harmonic ``wear_relaxation_re[n]``, ``wear_relaxation_im[n]``
+(integrated implicitly; 0, their start value, integrates explicitly); outputs ``roughness[i]``
 (m), ``rms`` (m), ``passages``, one-third-octave ``band_level[b]`` (dB re 1 um)
 and harmonic ``spectrum_level[n]`` (dB re 1 um).  A step of ``h`` passages
 applies :func:`railrough.components.roughness.integrate_block`.  The profile's
@@ -88,7 +90,8 @@ class RoughnessStore(RailroughSlave):
         self.spectrum_level[:] = spectrum.level_dB
 
     def advance(self, time: float, passages: float) -> None:
-        profile = self.state.advance(self.wear, passages)
+        relaxation = self.wear_relaxation_re + 1j * self.wear_relaxation_im
+        profile = self.state.advance(self.wear, passages, relaxation if relaxation.any() else None)
         peak = float(np.max(np.abs(profile)))
         if peak > rg.MAX_HEIGHT_M:  # the run stops here: the profile is no rail anymore
             raise ValueError(f"the block of {passages:g} passages from passage {time:g} left a profile of "

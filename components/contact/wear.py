@@ -11,8 +11,16 @@ power equals ``-V (xi Fx + eta Fy + phi Mz)``; for pure longitudinal
 creepage the wear along a line equals ``(K/rho) |xi|`` times the tangential
 force per unit width on that line (DESIGN.md, section 2).
 
-Three tangential models (``params.contact.model``):
+Four tangential models (``params.contact.model``):
 
+``steady2d``
+    Quasi-steady on the actual profile (the default): at each wheel position
+    the 2D half-plane normal contact on the rail profile under the wheel
+    (loss of contact where the profile falls away, a patch in pieces on a
+    rough profile) and the steady rolling traction for that pressure
+    (:mod:`railrough.components.contact.steady2d`); no curvature enters, so
+    no finite profile makes it fail.  On a Hertzian pressure it is Carter's
+    solution to first order in the panel width.
 ``carter``
     Quasi-steady: at each wheel position the Hertz line contact with
     1/R_eff = 1/R_wheel - r''(x), force per width F/(2b), Carter's closed
@@ -44,22 +52,42 @@ from .elastic import elastic_from_params
 from .fastsim import fastsim
 from .hertz import hertz_ellipse, hertz_line, patch_curvature
 from .nonhertz import line_contact
+from .chebyshev2d import ProfileSlope
+from .chebyshev2d import contacts as chebyshev_contacts
+from .steady2d import WindowOverflow, steady_contacts
 from .transient2d import rolling_2d
 
 __all__ = [
     "MODELS",
     "passage_wear",
+    "wear_relaxation",
+    "own_response",
     "saturation_creepage",
     "fastsim_wear_rate_map",
     "steady_contact",
 ]
 
-MODELS = ("carter", "transient2d", "fastsim")
+MODELS = ("steady2d", "carter", "transient2d", "fastsim")
 
 #: sub-elements across the patch for the quasi-steady line integrals
 LINE_ELEMENTS = 200
 #: rail points per Hertz half-length of the transient model
 TRANSIENT_POINTS_PER_HALF_LENGTH = 20
+#: steady2d on panels (a patch in pieces): panels per Hertz half-length of the static load (the
+#: first-order error of the traction is then under 1 % of Carter's on a Hertzian pressure, docs/contact.md)
+STEADY_POINTS_PER_HALF_LENGTH = 48
+#: steady2d: half-width of the window that moves with the wheel, in Hertz half-lengths of the largest force
+#: (widened where a contact reaches its end)
+STEADY_WINDOW_HALF_LENGTHS = 1.4
+#: steady2d: the initial contact set is where the gap is within this many times a^2/(2R) of its least
+#: value (a the Hertz half-length of the force)
+STEADY_INITIAL_OVERLAP = 1.0
+#: steady2d: wheel positions per grid cell (the midpoint rule in the wheel's position)
+STEADY_POSITIONS = 2
+#: steady2d on panels: the widest window, in Hertz half-lengths of the static load
+STEADY_WIDEST_WINDOW = 8.0
+#: steady2d: wheel positions solved at once (bounds the memory of a batch)
+STEADY_BATCH = 512
 #: transient model: below this fraction of 1/R_wheel the relative curvature
 #: 1/R_eff is taken as non-Hertzian (the normal pressure is then solved on the profile)
 NONHERTZ_CURVATURE_FRACTION = 0.25
@@ -139,7 +167,7 @@ def _hertz_positions(params, F_w, kappa, model):
 
 # ------------------------------------------------------------ deposit -----
 
-def _deposit(N, h, k_idx, half_length, elem_wear):
+def _deposit(N, h, k_idx, half_length, elem_wear, offset=0.0, position=0.0, dwell=None):
     """Spread per-position line wear onto the periodic rail grid.
 
     ``elem_wear[k, e]`` is the wear a rail point receives while it crosses
@@ -148,23 +176,30 @@ def _deposit(N, h, k_idx, half_length, elem_wear):
     ``k_idx[k]``.  The wheel dwells on the cell ``[x_k - h/2, x_k + h/2]``;
     the rail point at ``x_i = x_k + x'`` therefore receives the integral of
     the line wear over ``x' in [x_i - x_k - h/2, x_i - x_k + h/2]``.
-    Indices wrap around the bay.
+    Indices wrap around the bay.  ``offset`` [m] (one, or one per position) moves
+    the elements: they span ``[offset - a_k, offset + a_k]`` about the wheel; ``position`` [m] and
+    ``dwell`` [m] put the wheel's cell at ``x_k + position`` with that length
+    (default: ``h``, the whole grid cell).
     """
     K, n = elem_wear.shape
     if K == 0:
         return np.zeros(N)
-    J = int(math.ceil(float(half_length.max()) / h)) + 1
+    dwell = h if dwell is None else float(dwell)
+    offset = np.broadcast_to(np.asarray(offset, dtype=float), (K,))[:, None]
+    J = int(math.ceil((float(half_length.max()) + float(np.abs(offset).max()) + abs(position) + dwell) / h)) + 1
     j = np.arange(-J, J + 1)
-    edges = (np.arange(-J, J + 2) - 0.5) * h
     cum = np.concatenate([np.zeros((K, 1)), np.cumsum(elem_wear, axis=1)], axis=1)
     a = half_length[:, None]
-    t = np.clip((edges[None, :] + a) / (2.0 * a) * n, 0.0, n)
-    i0 = np.minimum(np.floor(t).astype(int), n - 1)
-    frac = t - i0
-    c0 = np.take_along_axis(cum, i0, axis=1)
-    c1 = np.take_along_axis(cum, i0 + 1, axis=1)
-    G = c0 + frac * (c1 - c0)
-    contrib = np.diff(G, axis=1)
+
+    def G(edges):
+        t = np.clip((edges[None, :] - offset + a) / (2.0 * a) * n, 0.0, n)
+        i0 = np.minimum(np.floor(t).astype(int), n - 1)
+        frac = t - i0
+        c0 = np.take_along_axis(cum, i0, axis=1)
+        c1 = np.take_along_axis(cum, i0 + 1, axis=1)
+        return c0 + frac * (c1 - c0)
+
+    contrib = G(j * h - position + 0.5 * dwell) - G(j * h - position - 0.5 * dwell)
     idx = (k_idx[:, None] + j[None, :]) % N
     return np.bincount(idx.ravel(), weights=contrib.ravel(), minlength=N)
 
@@ -200,6 +235,106 @@ def _fastsim_wheel(params, F_w, kappa, xi, eta, phi, N, h, V, nx=LINE_ELEMENTS):
     dens = res.power_density[:, 0, ::-1]  # trailing edge first
     elem = kr * dens * (2.0 * ell.a[:, None] / nx) / V
     return _deposit(N, h, k_idx, np.asarray(ell.a), elem)
+
+
+def fourier_refine(values, factor: int) -> np.ndarray:
+    """The periodic profile sampled ``factor`` times finer by trigonometric interpolation (zero-padded FFT).
+
+    The grid's Nyquist harmonic is split evenly between its two images, so the refined
+    profile passes through the given points.
+    """
+    v = np.asarray(values, dtype=float)
+    N = v.size
+    if factor == 1:
+        return v.copy()
+    spec = np.fft.rfft(v)
+    out = np.zeros(N * factor // 2 + 1, dtype=complex)
+    out[: spec.size] = spec
+    if N % 2 == 0:
+        out[N // 2] *= 0.5
+    return np.fft.irfft(out, n=N * factor) * factor
+
+
+def _steady_wheel(params, F_w, roughness, xi, N, h, static_load):
+    """Wear of one wheel by the quasi-steady 2D contact on the profile.
+
+    Each position's patch is solved in the continuum (:mod:`.chebyshev2d`); a patch in pieces, or
+    a profile that touches the wheel elsewhere too, on panels (:mod:`.steady2d`).
+    """
+    on = F_w > 0.0
+    k_idx = np.flatnonzero(on)
+    if k_idx.size == 0 or xi == 0.0:
+        return np.zeros(N)
+    el = elastic_from_params(params)
+    width = params.contact.width_m
+    R = params.wheel.radius_m
+    mu = params.contact.friction_coefficient
+    kr = params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3
+    slope = ProfileSlope(roughness, N * h)
+    # STEADY_POSITIONS wheel positions per grid cell, each dwelling on its share d = h / J of the cell
+    # (the midpoint rule in the wheel's position), with the force of the cell's grid point.  The rail
+    # point x_k + j h receives the work of the patch between x_k + j h - position -+ d / 2.
+    J = STEADY_POSITIONS
+    d = h / J
+    wear = np.zeros(N)
+    solved = []
+    bad = np.zeros(k_idx.size, dtype=bool)
+    for i in range(J):
+        position = ((i + 0.5) / J - 0.5) * h
+        res = chebyshev_contacts(slope, k_idx * h + position, F_w[k_idx] / width, R, el.e_star, xi, mu)
+        bad |= ~res.ok
+        solved.append((position, res))
+    good = np.flatnonzero(~bad)
+    for position, res in solved if good.size else ():
+        sub = res.subset(good)
+        reach = float(np.max(np.abs(sub.centre) + sub.half_length, initial=0.0)) + h
+        j = np.arange(-int(math.ceil(reach / h)), int(math.ceil(reach / h)) + 1)
+        lo = j[None, :] * h - position - 0.5 * d
+        work = sub.work(np.broadcast_to(lo, (good.size, j.size)), np.broadcast_to(lo + d, (good.size, j.size)))
+        idx = (k_idx[good][:, None] + j[None, :]) % N
+        wear += np.bincount(idx.ravel(), weights=kr * work.ravel(), minlength=N)
+    if bad.any():
+        # the cells where one patch does not hold at some position: solved on panels
+        wear += _panel_wheel(params, F_w, k_idx[bad], roughness, xi, N, h, static_load)
+    return wear
+
+
+def _panel_wheel(params, F_w, k_idx, roughness, xi, N, h, static_load):
+    """Wear of the wheel at the positions ``k_idx`` by the 2D contact on panels (:mod:`.steady2d`)."""
+    el = elastic_from_params(params)
+    width = params.contact.width_m
+    R = params.wheel.radius_m
+    # the panels from the static load's Hertz patch, the window from the largest force's: both change
+    # seldom from block to block, so the window's operators are reused (steady2d.window_operators)
+    a_static = float(hertz_line(static_load / width, 1.0 / R, el.e_star)[0])
+    a_k, _ = hertz_line(np.maximum(F_w[k_idx], 1e-3 * static_load) / width, 1.0 / R, el.e_star)
+    m = max(1, int(math.ceil(h / (a_static / STEADY_POINTS_PER_HALF_LENGTH))))
+    dx = h / m
+    fine = fourier_refine(roughness, m)
+    S = fine.size
+    reach = STEADY_WINDOW_HALF_LENGTHS * max(float(a_k.max()), a_static)
+    while True:
+        half = 8 * int(math.ceil((reach / dx + 2) / 8))
+        offsets = np.arange(-half, half + 1)
+        x = offsets * dx
+        try:
+            elem = np.empty((k_idx.size, 2 * half))
+            for start in range(0, k_idx.size, STEADY_BATCH):
+                k = k_idx[start:start + STEADY_BATCH]
+                gap = x[None, :] ** 2 / (2.0 * R) - (fine[(k[:, None] * m + offsets[None, :]) % S]
+                                                     - fine[(k * m) % S][:, None])
+                res = steady_contacts(gap, F_w[k] / width, xi, params.contact.friction_coefficient, el.e_star,
+                                      dx, initial_overlap=STEADY_INITIAL_OVERLAP * a_k[start:start + k.size] ** 2
+                                      / (2.0 * R))
+                elem[start:start + k.size] = res.work * dx
+            break
+        except WindowOverflow:
+            if reach > STEADY_WIDEST_WINDOW * a_static:
+                raise
+            reach *= 1.5  # a profile that carries the patch far from the wheel: a wider window
+    kr = params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3
+    # the elements span [x_j, x_j+1], j = 0 .. n - 2
+    return _deposit(N, h, k_idx, np.full(k_idx.size, half * dx), kr * elem)
 
 
 def _periodic_interp(values, pos, L):
@@ -317,7 +452,7 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
         Longitudinal and lateral creepage of each wheel (dimensionless).
     spin : array (W,) [1/m]
         Spin creepage of each wheel.
-    model : {"carter", "transient2d", "fastsim"}, optional
+    model : {"steady2d", "carter", "transient2d", "fastsim"}, optional
         Tangential contact model; default ``params.contact.model``.
     speed : float, optional
         Rolling speed [m/s] (transient2d, fastsim); default ``params.operation.speed_m_s``.
@@ -342,11 +477,12 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
     ValueError
         Naming the parameter: wrong shapes, negative forces, creepages out
         of range, an unknown model, or (carter, fastsim) a rail curvature
-        for which no Hertzian contact exists.
+        for which no Hertzian contact exists (steady2d and transient2d
+        solve the normal contact on the profile and have no such limit).
 
     Notes
     -----
-    Eq. (1)/(2) of Sheng et al. (2006).  The 2D models (carter,
+    Eq. (1)/(2) of Sheng et al. (2006).  The 2D models (steady2d, carter,
     transient2d) use the longitudinal creepage only; the patch has the
     constant width ``params.contact.width_m``.
     """
@@ -364,6 +500,9 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
     wear = np.zeros(N)
     el = elastic_from_params(params)
     for w in range(F.shape[0]):
+        if model == "steady2d":
+            wear += _steady_wheel(params, F[w], r, xi[w], N, h, loads[w])
+            continue
         # The rail's curvature averaged over the patch; two fixed-point passes
         # (the patch length depends on the curvature).
         fpw = np.maximum(F[w], 1e-9 * loads[w]) / params.contact.width_m
@@ -380,6 +519,53 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
         else:
             wear += _transient_wheel(params, F[w], kappa, r, xi[w], N, h, V, period=period)
     return wear
+
+
+#: models whose own response to the profile :func:`wear_relaxation` measures and the store integrates
+#: implicitly: steady2d, which damps roughness shorter than the patch (Carter and FASTSIM make it grow
+#: there, transient2d has memory: their blocks stay explicit)
+RELAXED_MODELS = ("steady2d",)
+#: height of the single-point profile whose wear :func:`wear_relaxation` measures [m]
+RELAXATION_PROBE_M = 1e-9
+
+
+def wear_relaxation(params, creepage_long, creepage_lat, spin, model=None, speed=None, static_load=None,
+                    period_m=None, points=None) -> np.ndarray:
+    """What the store integrates implicitly: :func:`own_response` for the models of
+    :data:`RELAXED_MODELS`, else zero (the blocks explicit).  Parameters as :func:`own_response`."""
+    model = params.contact.model if model is None else model
+    N = int(params.period_points if points is None else points)
+    if model not in RELAXED_MODELS:
+        return np.zeros(N // 2, dtype=complex)
+    return own_response(params, creepage_long, creepage_lat, spin, model, speed, static_load, period_m, points)
+
+
+def own_response(params, creepage_long, creepage_lat, spin, model=None, speed=None, static_load=None,
+                 period_m=None, points=None) -> np.ndarray:
+    """The contact's own response to each harmonic of the profile: ``T_n`` [1 per passage].
+
+    The wear per passage of the wheels at their static loads on a smooth rail, and on a rail
+    raised by ``RELAXATION_PROBE_M`` at one grid point: the difference, transformed, is the
+    response ``w_n = T_n r_n`` at constant force (the contact is shift-invariant there), for the
+    harmonics ``n = 1 .. N // 2`` (``rfft`` convention).  ``Re T_n > 0`` is a harmonic the contact
+    wears away by itself.
+
+    Parameters are those of :func:`passage_wear` (``points``: the grid's, default the scenario's).
+    """
+    model = params.contact.model if model is None else model
+    N = int(params.period_points if points is None else points)
+    loads = np.broadcast_to(np.asarray(params.wheel.static_load_N if static_load is None else static_load,
+                                       dtype=float), (np.size(np.atleast_1d(creepage_long)),))
+    force = np.repeat(loads[:, None], N, axis=1)
+    probe = np.zeros(N)
+    i0 = N // 3
+    probe[i0] = RELAXATION_PROBE_M
+    common = dict(model=model, speed=speed, static_load=loads, period_m=period_m)
+    base = passage_wear(params, force, np.zeros(N), creepage_long, creepage_lat, spin, **common)
+    raised = passage_wear(params, force, probe, creepage_long, creepage_lat, spin, **common)
+    n = np.arange(1, N // 2 + 1)
+    shift = np.exp(2j * np.pi * n * i0 / N)  # the probe's transform is RELAXATION_PROBE_M exp(-2 pi i n i0 / N)
+    return np.fft.rfft(raised - base)[1:] * shift / RELAXATION_PROBE_M
 
 
 def saturation_creepage(params, force) -> np.ndarray:

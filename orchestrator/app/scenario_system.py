@@ -42,7 +42,7 @@ COMPONENTS = {instance: model for model, instance in signals.INSTANCES.items()}
 def connections(grid_points: int, wheels: int) -> list[Connection]:
     """The connections of railrough's system for ``grid_points`` points and ``wheels`` wheels: every
     signal of the signal table from its producer to each consumer, element by element."""
-    counts = {"i": grid_points, "w": wheels}
+    counts = {"i": grid_points, "w": wheels, "n": grid_points // 2}
     out = []
     for sig in signals.SIGNALS:
         names = sig.elements(counts) if sig.consumers else []

@@ -33,6 +33,7 @@ def test_examples_override_what_they_name():
     assert by_name["soft_pad.toml"].pad.stiffness_N_m == 0.7e8
     assert by_name["class87_four_wheels.toml"].operation.wheel_offsets_m == (0.0, 3.3, 10.0, 13.3)
     assert by_name["fastsim_20ms.toml"].contact.model == "fastsim"
+    assert by_name["contact_on_profile.toml"].contact.model == "steady2d"
     cell = by_name["scattered_sleepers.toml"].track_cell()
     assert cell.bays == 10 and cell.length == pytest.approx(6.0) and len(set(cell.bays_m)) == 10
 

@@ -130,7 +130,8 @@ def test_exported_ssp_runs_to_the_same_result(scenario, reference, tmp_path):
     ssp = export_ssp(scenario, tmp_path / "system.ssp")
     system = read_system(ssp, tmp_path / "x")
     assert {c.name for c in system.components} == {"store", "track", "contact", "vehicle"}
-    assert len(system.connections) == 4 * N + 7  # profile, forces, wear; speed, load and 3 creepages
+    # profile (to track and contact), forces, wear, the contact's own response (2 x N / 2); speed, load, 3 creepages
+    assert len(system.connections) == 5 * N + 7
     assert system.component("store").parameters["initial.seed"] == 11
     b, _ = load(reference[0])
     for backend in ("fmu", "local"):

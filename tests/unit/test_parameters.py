@@ -30,7 +30,7 @@ def test_scenario_overrides_and_is_frozen(tmp_path):
     ("rail", "loss_factor", -0.1, "rail.loss_factor"),
     ("pad", "stiffness_N_m", "stiff", "pad.stiffness_N_m = 'stiff': expected a number, got str"),
     ("numerics", "grid_points", 600.5, "numerics.grid_points = 600.5: expected an integer"),
-    ("contact", "model", "hertz", "contact.model = 'hertz': must be one of carter, transient2d, fastsim"),
+    ("contact", "model", "hertz", "contact.model = 'hertz': must be one of steady2d, carter, transient2d, fastsim"),
     ("pad", "stifness_N_m", 1.0, "unknown key pad.stifness_N_m"),
 ])
 def test_invalid_values_are_named(section, key, value, needle):

@@ -44,6 +44,8 @@ def grow(work: Path, name: str, settings: dict[str, Any], passages: int = PASSAG
     out = Path(work) / name
     out.mkdir(parents=True, exist_ok=True)
     scenario = out / "scenario.toml"
+    # the paper's own contact: Hertz and Carter (Sec. 3.1), unless the figure sets another
+    settings = {"contact.model": "carter", **settings}
     scenario.write_text(scenario_text({**settings, "run.passages": passages, "run.block": block}))
     run(scenario, out, backend="local", quiet=False, plots=False)  # each run shows its phases and blocks
     with xr.open_dataset(out / "results.nc") as ds:
