@@ -31,9 +31,10 @@ def _run(scenario: Path, out: Path, passages: float, block: float) -> tuple[floa
     t0 = time.perf_counter()
     proc = subprocess.run(command, capture_output=True, text=True)
     elapsed = time.perf_counter() - t0
-    lines = [ln for ln in (proc.stdout + proc.stderr).splitlines() if ln.startswith("railrough run:")
-             and "passage/s" not in ln]
-    return elapsed, (lines[-3] if len(lines) >= 3 else "\n".join(lines))
+    text = (proc.stdout + proc.stderr).replace("\r", "\n").splitlines()
+    said = [ln for ln in text if ln.startswith("railrough run: ") and ("finished" in ln or "failed" in ln
+                                                                       or "stopped" in ln)]
+    return elapsed, (said[-1] if said else "no closing line")
 
 
 def main(argv=None) -> int:

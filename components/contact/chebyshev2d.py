@@ -231,10 +231,6 @@ def contacts(slope: ProfileSlope, wheel_x, force_per_width, radius: float, e_sta
     def h0_slope(xr):  # xr relative to the wheel, (K, m)
         return xr / radius - slope.slope(X[:, None] + xr)
 
-    def h0_both(xr):
-        d1, d2 = slope.both(X[:, None] + xr)
-        return xr / radius - d1, 1.0 / radius - d2
-
     # --- the patch: a_0 = 0, pi E* w a_1 / 4 = P (Newton on c, w; the rows not yet settled) ---
     c = np.zeros(K)
     w = np.sqrt(4.0 * P * radius / (np.pi * e_star))
@@ -280,11 +276,6 @@ def contacts(slope: ProfileSlope, wheel_x, force_per_width, radius: float, e_sta
     target = abs(creepage) / mu
     sigma = -np.sign(creepage)
 
-    def zone(e):
-        cc, ww = 0.5 * (e + b2), 0.5 * (b2 - e)
-        xs = cc[:, None] + ww[:, None] * t[None, :]
-        return cc, ww, xs
-
     lo, hi = b1.copy(), b2.copy()  # f(b1) = a_0 - target < 0; f(b2) = h0'(b2) - target
     full = (h0_slope(b2[:, None])[:, 0] - target <= 0.0) | (creepage == 0.0)  # no adhesion zone to find
     # Carter's adhesion half-width for the patch's a_1 (w / R on the Hertz profile): c / w = 1 - target / a_1
@@ -308,8 +299,12 @@ def contacts(slope: ProfileSlope, wheel_x, force_per_width, radius: float, e_sta
         e[rows] = np.where(inside, step, 0.5 * (lo[rows] + hi[rows]))
         rows = rows[(np.abs(f) > 1e-12 * max(target, 1e-300)) & (np.abs(e[rows] - er) > 1e-13 * w[rows])]
     ok[rows] = False
-    cc, ww, xs = zone(e)
+    cc, ww = 0.5 * (e + b2), 0.5 * (b2 - e)
+    xs = cc[:, None] + ww[:, None] * t[None, :]
     a_st = np.where(full[:, None], 0.0, _coefficients(h0_slope(xs), Tk))
+    # the corrective traction is a pressure of the tilted profile on the adhesion zone: >= 0 there
+    p_star = _pressure_series(a_st, t)
+    ok &= full | np.all(p_star >= -1e-9 * np.abs(p_star).max(axis=1, keepdims=True), axis=1)
     P_star = np.pi * e_star * ww * a_st[:, 1] / 4.0
     Fx = sigma * mu * (P - P_star) if creepage != 0.0 else np.zeros(K)
 

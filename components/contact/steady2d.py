@@ -64,7 +64,7 @@ __all__ = ["WindowOverflow", "WindowOperators", "window_operators", "normal_cont
            "SteadyContacts", "steady_contacts"]
 
 #: the most memory the inverses of one window's blocks hold (the least recently used go first)
-INVERSES_BYTES = 64 * 2**20
+INVERSES_BYTES = 128 * 2**20
 #: leading panels that may slide (a panel entering the patch with a small load, :func:`_one_patch`)
 _MOST_LEADING = 4
 #: iterations of the transient step towards steady state for a patch in pieces, per panel of the window
@@ -72,7 +72,10 @@ _PIECES_SWEEPS = 12
 
 
 class WindowOverflow(ValueError):
-    """A contact that reaches the end of its window (the profile carries the patch far from the wheel)."""
+    """A contact that reaches the end of its window (the profile carries the patch far from the wheel);
+    ``rows``: the wheel positions where it does."""
+
+    rows = np.zeros(0, dtype=int)
 
 
 class WindowOperators:
@@ -155,6 +158,18 @@ def _grouped(first, size, rows):
         yield int(m), sel, first[sel, None] + np.arange(m)[None, :]
 
 
+def _principal_solve(C, keep, rhs):
+    """``M_SS^{-1} rhs`` for the rows and columns ``keep`` of a matrix ``M`` whose inverse is ``C``:
+    ``C_SS - C_SH C_HH^{-1} C_HS`` (the inverse of a principal block from the whole one's, ``H`` the
+    rest), a solve of the size of the holes only."""
+    holes = np.setdiff1d(np.arange(C.shape[0]), keep, assume_unique=True)
+    CS = C[keep]
+    out = CS[:, keep] @ rhs
+    if holes.size:
+        out -= CS[:, holes] @ np.linalg.solve(C[np.ix_(holes, holes)], C[np.ix_(holes, keep)] @ rhs)
+    return out
+
+
 def normal_contact(gap, force_per_width, ops: WindowOperators, initial=None, max_iter: int = 60):
     """Pressure of the 2D line contact on each row's undeformed gap, all rows at once.
 
@@ -211,15 +226,10 @@ def normal_contact(gap, force_per_width, ops: WindowOperators, initial=None, max
             delta[rows] = d
         for r in pending[~one]:
             idx = np.flatnonzero(act[r])
-            m = idx.size
-            Kmat = np.empty((m + 1, m + 1))
-            Kmat[:m, :m] = ops.A[np.ix_(idx, idx)]
-            Kmat[:m, m] = -1.0
-            Kmat[m, :m] = dx
-            Kmat[m, m] = 0.0
-            sol = np.linalg.solve(Kmat, np.concatenate([-h0[r, idx], [P[r]]]))
-            p[r, idx] = sol[:m]
-            delta[r] = sol[m]
+            y = _principal_solve(ops.a_inv(idx[-1] - idx[0] + 1)[0], idx - idx[0],
+                                 np.column_stack([-h0[r, idx], np.ones(idx.size)]))
+            delta[r] = (P[r] / dx - y[:, 0].sum()) / y[:, 1].sum()
+            p[r, idx] = y[:, 0] + delta[r] * y[:, 1]
         sub = p[pending]
         neg = sub < 0.0
         g = h0[pending] + sub @ ops.A - delta[pending, None]
@@ -240,9 +250,11 @@ def normal_contact(gap, force_per_width, ops: WindowOperators, initial=None, max
                            f"at {pending.size} of {K} wheel positions")
     if np.any(p[:, 0] > 0.0) or np.any(p[:, -1] > 0.0):
         rows = np.flatnonzero((p[:, 0] > 0.0) | (p[:, -1] > 0.0))
-        raise WindowOverflow(f"2D normal contact: the contact reaches the end of the window at {rows.size} wheel "
-                         "position(s): the profile lifts the wheel off its own point of contact by more than "
-                         "the window allows")
+        exc = WindowOverflow(f"2D normal contact: the contact reaches the end of the window at {rows.size} wheel "
+                             "position(s): the profile lifts the wheel off its own point of contact by more than "
+                             "the window allows")
+        exc.rows = rows
+        raise exc
     return p, delta
 
 
@@ -412,7 +424,8 @@ def _pieces(g, xi, ops, max_iter: int = 100):
         S = np.flatnonzero(st == 0.0)
         if S.size:
             rest = np.flatnonzero(st != 0.0)
-            q[S] = np.linalg.solve(B[np.ix_(S, S)], -xi - B[np.ix_(S, rest)] @ q[rest])
+            C = ops.b_inv(S[-1] - S[0] + 1).T  # the inverse of B on the span of S (Toeplitz)
+            q[S] = _principal_solve(C, S - S[0], (-xi - B[np.ix_(S, rest)] @ q[rest])[:, None])[:, 0]
         over = (st == 0.0) & (np.abs(q) > g)
         if over.any():
             st[over] = np.sign(q[over])

@@ -74,8 +74,8 @@ LINE_ELEMENTS = 200
 #: rail points per Hertz half-length of the transient model
 TRANSIENT_POINTS_PER_HALF_LENGTH = 20
 #: steady2d on panels (a patch in pieces): panels per Hertz half-length of the static load (the
-#: first-order error of the traction is then under 1 % of Carter's on a Hertzian pressure, docs/contact.md)
-STEADY_POINTS_PER_HALF_LENGTH = 48
+#: first-order error of the traction is then about 1.4 % of Carter's on a Hertzian pressure, docs/contact.md)
+STEADY_POINTS_PER_HALF_LENGTH = 32
 #: steady2d: half-width of the window that moves with the wheel, in Hertz half-lengths of the largest force
 #: (widened where a contact reaches its end)
 STEADY_WINDOW_HALF_LENGTHS = 1.4
@@ -313,28 +313,43 @@ def _panel_wheel(params, F_w, k_idx, roughness, xi, N, h, static_load):
     fine = fourier_refine(roughness, m)
     S = fine.size
     reach = STEADY_WINDOW_HALF_LENGTHS * max(float(a_k.max()), a_static)
-    while True:
+    wear = np.zeros(N)
+    todo = np.arange(k_idx.size)
+    while todo.size:
+        # a window wide enough for most positions; the positions whose patch reaches its end again wider
         half = 8 * int(math.ceil((reach / dx + 2) / 8))
         offsets = np.arange(-half, half + 1)
         x = offsets * dx
-        try:
-            elem = np.empty((k_idx.size, 2 * half))
-            for start in range(0, k_idx.size, STEADY_BATCH):
-                k = k_idx[start:start + STEADY_BATCH]
-                gap = x[None, :] ** 2 / (2.0 * R) - (fine[(k[:, None] * m + offsets[None, :]) % S]
-                                                     - fine[(k * m) % S][:, None])
-                res = steady_contacts(gap, F_w[k] / width, xi, params.contact.friction_coefficient, el.e_star,
-                                      dx, initial_overlap=STEADY_INITIAL_OVERLAP * a_k[start:start + k.size] ** 2
-                                      / (2.0 * R))
-                elem[start:start + k.size] = res.work * dx
-            break
-        except WindowOverflow:
-            if reach > STEADY_WIDEST_WINDOW * a_static:
-                raise
-            reach *= 1.5  # a profile that carries the patch far from the wheel: a wider window
-    kr = params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3
-    # the elements span [x_j, x_j+1], j = 0 .. n - 2
-    return _deposit(N, h, k_idx, np.full(k_idx.size, half * dx), kr * elem)
+        elem = np.empty((todo.size, 2 * half))
+        wider = []
+        for start in range(0, todo.size, STEADY_BATCH):
+            rows = todo[start:start + STEADY_BATCH]
+            k = k_idx[rows]
+            gap = x[None, :] ** 2 / (2.0 * R) - (fine[(k[:, None] * m + offsets[None, :]) % S]
+                                                 - fine[(k * m) % S][:, None])
+            try:
+                res = steady_contacts(gap, F_w[k] / width, xi, params.contact.friction_coefficient, el.e_star, dx,
+                                      initial_overlap=STEADY_INITIAL_OVERLAP * a_k[rows] ** 2 / (2.0 * R))
+            except WindowOverflow as exc:
+                if reach > STEADY_WIDEST_WINDOW * a_static:
+                    raise
+                wider.append(rows[exc.rows])
+                keep = np.setdiff1d(np.arange(rows.size), exc.rows)
+                res = steady_contacts(gap[keep], F_w[k[keep]] / width, xi, params.contact.friction_coefficient,
+                                      el.e_star, dx, initial_overlap=STEADY_INITIAL_OVERLAP * a_k[rows[keep]] ** 2
+                                      / (2.0 * R)) if keep.size else None
+                elem[start + keep] = 0.0 if res is None else res.work * dx
+                elem[start + exc.rows] = 0.0
+                continue
+            elem[start:start + rows.size] = res.work * dx
+        done = np.setdiff1d(todo, np.concatenate(wider)) if wider else todo
+        sel = np.searchsorted(todo, done)
+        kr = params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3
+        # the elements span [x_j, x_j+1], j = 0 .. n - 2
+        wear += _deposit(N, h, k_idx[done], np.full(done.size, half * dx), kr * elem[sel])
+        todo = np.concatenate(wider) if wider else np.zeros(0, dtype=int)
+        reach *= 1.5  # a profile that carries the patch far from the wheel: a wider window
+    return wear
 
 
 def _periodic_interp(values, pos, L):
