@@ -5,7 +5,9 @@ the profile (``WheelTrackInteraction.solve``), the wear of one passage (``passag
 the store's update (``integrate_block``; steady2d with the contact's own response, measured
 once per speed and loads by ``wear_relaxation``).  Timed on the smooth rail and on profiles of
 the default run's growth (Table 1 at 40 m/s, grown with steady2d), best of ``--repeat``; the
-ratio steady2d / carter is the figure (goal: at most 2).
+ratio steady2d / carter is the figure (goal: at most 2).  Then the same through the
+co-simulation: ``railrough run --backend local`` of 500,000 passages in blocks of 10,000 with
+each model (a process each, the run's own stepping time), per block.
 
     python benchmarks/growth_block.py [--repeat 7] [--points 600]
 """
@@ -73,7 +75,30 @@ def main(argv=None) -> int:
             best[model] = min(times)
         print(f"{passages:>9,d}   {best['carter'] * 1e3:10.1f} ms   {best['steady2d'] * 1e3:12.1f} ms   "
               f"{best['steady2d'] / best['carter']:5.2f}")
+    print("\nthrough the co-simulation (railrough run --backend local, 500,000 passages, 50 blocks)")
+    per_block = {model: _cosim_block(model) for model in ("carter", "steady2d")}
+    for model, t in per_block.items():
+        print(f"   {model:9s} {t * 1e3:7.1f} ms per block")
+    print(f"   ratio steady2d / carter: {per_block['steady2d'] / per_block['carter']:.2f}")
     return 0
+
+
+def _cosim_block(model: str) -> float:
+    """Stepping time per block of a 50-block local run of Table 1 with ``model`` (run.json's own timing)."""
+    import json
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory(prefix="railrough_block_") as tmp:
+        scenario = Path(tmp) / "s.toml"
+        scenario.write_text(f'[contact]\nmodel = "{model}"\n[run]\npassages = 5e5\nblock = 1e4\n')
+        out = Path(tmp) / "out"
+        subprocess.run([sys.executable, "-m", "railrough.orchestrator.cli", "run", str(scenario), "--backend",
+                        "local", "--out", str(out), "--quiet", "--no-plots"], check=True)
+        info = json.loads((out / "run.json").read_text())
+    return float(info["stepping_time_s"]) / float(info["blocks"])
 
 
 if __name__ == "__main__":
