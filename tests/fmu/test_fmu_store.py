@@ -302,3 +302,49 @@ def test_wrong_calls_and_bad_states_fail_without_crashing(fmu_dir):
             s.terminate()
 
 
+
+
+def test_store_integrates_the_contacts_own_response_implicitly(fmu_dir):
+    """The store's inputs wear_relaxation_re/_im (harmonics n = 1 .. N/2, unequal values) reach
+    integrate_block in order: a long block damps the harmonics they name and no others."""
+    s = start_store(fmu_dir, **{"initial.kind": "random", "initial.seed": 5})
+    try:
+        r0 = np.asarray(s.get(names("roughness", N)))
+        T = np.zeros(N // 2, dtype=complex)
+        T[[2, 9, 20]] = [3e-5 + 1e-5j, 7e-5 - 2e-5j, -4e-5 + 1e-5j]  # the last grows: explicit
+        # a wear whose harmonics 3, 10 and 21 are the contact's own response T_n r_n
+        wear = np.linspace(1e-12, 3e-12, N) ** 1.5 + np.fft.irfft(np.concatenate([[0], T]) * np.fft.rfft(r0), n=N)
+        s.set(names("wear", N), wear)
+        s.set(names("wear_relaxation_re", N // 2), T.real)
+        s.set(names("wear_relaxation_im", N // 2), T.imag)
+        s.do_step(0.0, 2e5)
+        r1 = s.get(names("roughness", N))
+        np.testing.assert_allclose(r1, rg.integrate_block(r0, wear, 2e5, T), rtol=1e-10, atol=1e-22)
+        implicit, explicit = np.fft.rfft(r1), np.fft.rfft(rg.integrate_block(r0, wear, 2e5))
+        for n in (3, 10):  # damped, where explicit they would grow (|1 - h T| > 1)
+            assert abs(implicit[n]) < abs(np.fft.rfft(r0)[n]) < abs(explicit[n])
+        assert implicit[21] == pytest.approx(explicit[21], rel=1e-9)
+        assert implicit[5] == pytest.approx(explicit[5], rel=1e-9)
+    finally:
+        s.terminate()
+
+
+def test_the_contact_on_the_profile_outputs_its_own_response(fmu_dir):
+    """ContactWear with steady2d: wear_relaxation_re/_im are wear_relaxation's T_n, harmonic by harmonic."""
+    from railrough.components.contact.wear import wear_relaxation
+    from railrough.components.parameters import load_parameters
+
+    c = FmuSlave("contact", fmu_dir / "ContactWear.fmu")
+    try:
+        c.setup(0.0)
+        c.set_parameters({"contact.model": "steady2d"})
+        c.exit_initialization()
+        re = np.array(c.get(names("wear_relaxation_re", N // 2)))
+        im = np.array(c.get(names("wear_relaxation_im", N // 2)))
+    finally:
+        c.terminate()
+    params = load_parameters(overrides={"contact.model": "steady2d", "numerics.grid_points": N,
+                                        "numerics.min_wavelength_m": L / 31})
+    T = wear_relaxation(params, [params.contact.creepage_long], [0.0], [0.0])
+    assert np.abs(T.real).max() > 0
+    np.testing.assert_allclose(re + 1j * im, T, rtol=1e-9, atol=1e-12 * np.abs(T).max())
