@@ -718,6 +718,12 @@ def steady_contact(params, normal_force, creepage_long=None, creepage_lat=None, 
         if model == "carter":
             sol = _carter.carter(a, p0, c.friction_coefficient, xi, el.e_star)
             fxw, adh = sol.force_per_width, sol.adhesion_fraction
+        elif model == "steady2d":
+            res = chebyshev_contacts(ProfileSlope(np.zeros(N), params.period_m), np.zeros(1), np.array([P]),
+                                     params.wheel.radius_m, el.e_star, xi, c.friction_coefficient)
+            a = float(res.half_length[0])
+            fxw = float(res.force_per_width[0])
+            adh = 0.0 if res.full_slip[0] else float((res.centre[0] + a - res.stick_start[0]) / (2.0 * a))
         else:
             dx = a / 40.0
             S = int(math.ceil(10.0 * a / dx))

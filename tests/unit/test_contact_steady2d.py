@@ -212,3 +212,14 @@ def test_steady2d_is_a_model_of_the_parameter_table_and_of_wear():
 
     assert "steady2d" in table.by_key("contact.model").choices
     assert wear_module.MODELS[0] == "steady2d"
+
+
+def test_one_steady_contact_on_the_smooth_rail_is_carters():
+    from railrough.components.contact.wear import steady_contact
+
+    for xi in (4e-4, -1.7e-3):
+        s2 = steady_contact(PARAMS, 0.83e5, creepage_long=xi, model="steady2d")
+        c = steady_contact(PARAMS, 0.83e5, creepage_long=xi, model="carter")
+        for key in ("a_m", "p0_Pa", "Fx_N", "adhesion_fraction"):
+            assert s2[key] == pytest.approx(c[key], rel=1e-10)
+        assert s2["wear_per_passage_m"] == pytest.approx(c["wear_per_passage_m"], rel=2e-3)
