@@ -276,22 +276,21 @@ def _steady_wheel(params, F_w, roughness, xi, N, h, static_load):
     # point x_k + j h receives the work of the patch between x_k + j h - position -+ d / 2.
     J = STEADY_POSITIONS
     d = h / J
+    K = k_idx.size
+    # every position of every cell solved at once: rows i K .. (i + 1) K - 1 are position i
+    position = np.repeat(((np.arange(J) + 0.5) / J - 0.5) * h, K)
+    cells = np.tile(k_idx, J)
+    res = chebyshev_contacts(slope, cells * h + position, np.tile(F_w[k_idx], J) / width, R, el.e_star, xi, mu)
+    bad = ~res.ok.reshape(J, K).all(axis=0)
+    good = np.flatnonzero(np.tile(~bad, J))
     wear = np.zeros(N)
-    solved = []
-    bad = np.zeros(k_idx.size, dtype=bool)
-    for i in range(J):
-        position = ((i + 0.5) / J - 0.5) * h
-        res = chebyshev_contacts(slope, k_idx * h + position, F_w[k_idx] / width, R, el.e_star, xi, mu)
-        bad |= ~res.ok
-        solved.append((position, res))
-    good = np.flatnonzero(~bad)
-    for position, res in solved if good.size else ():
+    if good.size:
         sub = res.subset(good)
-        reach = float(np.max(np.abs(sub.centre) + sub.half_length, initial=0.0)) + h
+        reach = float(np.max(np.abs(sub.centre) + sub.half_length)) + h
         j = np.arange(-int(math.ceil(reach / h)), int(math.ceil(reach / h)) + 1)
-        lo = j[None, :] * h - position - 0.5 * d
-        work = sub.work(np.broadcast_to(lo, (good.size, j.size)), np.broadcast_to(lo + d, (good.size, j.size)))
-        idx = (k_idx[good][:, None] + j[None, :]) % N
+        lo = j[None, :] * h - position[good][:, None] - 0.5 * d
+        work = sub.work(lo, lo + d)
+        idx = (cells[good][:, None] + j[None, :]) % N
         wear += np.bincount(idx.ravel(), weights=kr * work.ravel(), minlength=N)
     if bad.any():
         # the cells where one patch does not hold at some position: solved on panels
