@@ -14,13 +14,13 @@ force per unit width on that line (DESIGN.md, section 2).
 Four tangential models (``params.contact.model``):
 
 ``steady2d``
-    Quasi-steady on the actual profile (the default): at each wheel position
-    the 2D half-plane normal contact on the rail profile under the wheel
-    (loss of contact where the profile falls away, a patch in pieces on a
-    rough profile) and the steady rolling traction for that pressure
+    Quasi-steady on the actual profile: at each wheel position the 2D
+    half-plane normal contact on the rail profile under the wheel and the
+    steady rolling traction for that pressure, one patch solved in the
+    continuum (:mod:`railrough.components.contact.chebyshev2d`; on the Hertz
+    profile it is Carter's solution), a patch in pieces on panels
     (:mod:`railrough.components.contact.steady2d`); no curvature enters, so
-    no finite profile makes it fail.  On a Hertzian pressure it is Carter's
-    solution to first order in the panel width.
+    no finite profile makes it fail.
 ``carter``
     Quasi-steady: at each wheel position the Hertz line contact with
     1/R_eff = 1/R_wheel - r''(x), force per width F/(2b), Carter's closed
@@ -167,7 +167,7 @@ def _hertz_positions(params, F_w, kappa, model):
 
 # ------------------------------------------------------------ deposit -----
 
-def _deposit(N, h, k_idx, half_length, elem_wear, offset=0.0, position=0.0, dwell=None):
+def _deposit(N, h, k_idx, half_length, elem_wear):
     """Spread per-position line wear onto the periodic rail grid.
 
     ``elem_wear[k, e]`` is the wear a rail point receives while it crosses
@@ -176,30 +176,23 @@ def _deposit(N, h, k_idx, half_length, elem_wear, offset=0.0, position=0.0, dwel
     ``k_idx[k]``.  The wheel dwells on the cell ``[x_k - h/2, x_k + h/2]``;
     the rail point at ``x_i = x_k + x'`` therefore receives the integral of
     the line wear over ``x' in [x_i - x_k - h/2, x_i - x_k + h/2]``.
-    Indices wrap around the bay.  ``offset`` [m] (one, or one per position) moves
-    the elements: they span ``[offset - a_k, offset + a_k]`` about the wheel; ``position`` [m] and
-    ``dwell`` [m] put the wheel's cell at ``x_k + position`` with that length
-    (default: ``h``, the whole grid cell).
+    Indices wrap around the bay.
     """
     K, n = elem_wear.shape
     if K == 0:
         return np.zeros(N)
-    dwell = h if dwell is None else float(dwell)
-    offset = np.broadcast_to(np.asarray(offset, dtype=float), (K,))[:, None]
-    J = int(math.ceil((float(half_length.max()) + float(np.abs(offset).max()) + abs(position) + dwell) / h)) + 1
+    J = int(math.ceil(float(half_length.max()) / h)) + 1
     j = np.arange(-J, J + 1)
+    edges = (np.arange(-J, J + 2) - 0.5) * h
     cum = np.concatenate([np.zeros((K, 1)), np.cumsum(elem_wear, axis=1)], axis=1)
     a = half_length[:, None]
-
-    def G(edges):
-        t = np.clip((edges[None, :] - offset + a) / (2.0 * a) * n, 0.0, n)
-        i0 = np.minimum(np.floor(t).astype(int), n - 1)
-        frac = t - i0
-        c0 = np.take_along_axis(cum, i0, axis=1)
-        c1 = np.take_along_axis(cum, i0 + 1, axis=1)
-        return c0 + frac * (c1 - c0)
-
-    contrib = G(j * h - position + 0.5 * dwell) - G(j * h - position - 0.5 * dwell)
+    t = np.clip((edges[None, :] + a) / (2.0 * a) * n, 0.0, n)
+    i0 = np.minimum(np.floor(t).astype(int), n - 1)
+    frac = t - i0
+    c0 = np.take_along_axis(cum, i0, axis=1)
+    c1 = np.take_along_axis(cum, i0 + 1, axis=1)
+    G = c0 + frac * (c1 - c0)
+    contrib = np.diff(G, axis=1)
     idx = (k_idx[:, None] + j[None, :]) % N
     return np.bincount(idx.ravel(), weights=contrib.ravel(), minlength=N)
 
@@ -312,6 +305,7 @@ def _panel_wheel(params, F_w, k_idx, roughness, xi, N, h, static_load):
     fine = fourier_refine(roughness, m)
     S = fine.size
     reach = STEADY_WINDOW_HALF_LENGTHS * max(float(a_k.max()), a_static)
+    kr = params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3
     wear = np.zeros(N)
     todo = np.arange(k_idx.size)
     while todo.size:
@@ -343,7 +337,6 @@ def _panel_wheel(params, F_w, k_idx, roughness, xi, N, h, static_load):
             elem[start:start + rows.size] = res.work * dx
         done = np.setdiff1d(todo, np.concatenate(wider)) if wider else todo
         sel = np.searchsorted(todo, done)
-        kr = params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3
         # the elements span [x_j, x_j+1], j = 0 .. n - 2
         wear += _deposit(N, h, k_idx[done], np.full(done.size, half * dx), kr * elem[sel])
         todo = np.concatenate(wider) if wider else np.zeros(0, dtype=int)
