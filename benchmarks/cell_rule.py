@@ -5,7 +5,7 @@
 
 For a cell of bays of 0.6 m with a 5 % spacing scatter (seed 1) at 40 m/s and tolerance 1e-7, against a
 reference rule built at 1e-10 with every harmonic checked on every panel and the nodes summed one by one
-(railrough.components.cell_moving_load), all in the same run, prints:
+(railrough.components.track.cell_moving_load), all in the same run, prints:
 
 1. the rule as the matrices are built (every third harmonic checked on 6 bays or more, every second on
    4-5, on each panel those within 16 bay harmonics of zero; first panels one harmonic spacing wide) and
@@ -13,7 +13,7 @@ reference rule built at 1e-10 with every harmonic checked on every panel and the
    the checked harmonics on every panel (no window), every n/2-th, n-th and 2n-th harmonic checked; for each the time of the rule, its nodes and the largest
    difference of the matrices from the reference, relative to their largest entry;
 2. the assembly on the first rule with the far harmonics of each interval interpolated
-   (railrough.components.far_harmonics), against the same nodes summed one by one: times, their ratio,
+   (railrough.components.track.far_harmonics), against the same nodes summed one by one: times, their ratio,
    and the largest difference of the two.
 
 With ``--refinement``, instead, for one wheel: where the rule's nodes lie (how many above 200 rad/m), and
@@ -30,10 +30,10 @@ import time
 
 import numpy as np
 
-from railrough.components import cell_moving_load as cm
-from railrough.components.cell import Cell
-from railrough.components.parameters import load_parameters
-from railrough.components.track import TrackModel
+from railrough.components.config.cell import Cell
+from railrough.components.config.scenario import load_parameters
+from railrough.components.track import cell_moving_load as cm
+from railrough.components.track.model import TrackModel
 
 
 class _Setting:

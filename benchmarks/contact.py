@@ -19,12 +19,12 @@ import time
 
 import numpy as np
 
+from railrough.components.config.scenario import load_parameters
 from railrough.components.contact.carter import carter
 from railrough.components.contact.elastic import elastic_from_params
 from railrough.components.contact.fastsim import fastsim, fastsim_loop
 from railrough.components.contact.hertz import hertz_line
 from railrough.components.contact.wear import MODELS, passage_wear
-from railrough.components.parameters import load_parameters
 
 
 def best_of(fn, repeat=3):

@@ -5,7 +5,7 @@
 1. The 2D Carter case of Vollebregt's CONTACT documentation.
 2. FASTSIM against Kalker's linear theory and the saturation mu N.
 3. One-passage wear on the smooth rail: 2D (Carter, transient) vs FASTSIM,
-   with the smooth-rail force of ``railrough.components.interaction`` when available
+   with the smooth-rail force of ``railrough.components.track.interaction`` when available
    (else a constant 100 kN), and the sensitivity of FASTSIM to the rail's
    transverse radius.
 """
@@ -14,13 +14,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from railrough.components.config.scenario import load_parameters
 from railrough.components.contact.carter import carter
 from railrough.components.contact.elastic import elastic_from_params
 from railrough.components.contact.fastsim import fastsim
 from railrough.components.contact.hertz import hertz_ellipse, hertz_line
 from railrough.components.contact.kalker import kalker_coefficients
 from railrough.components.contact.wear import passage_wear
-from railrough.components.parameters import load_parameters
 
 
 def carter_case():
@@ -58,14 +58,14 @@ def wear_comparison():
     p = load_parameters()
     N = p.numerics.grid_points
     try:
-        from railrough.components.interaction import WheelTrackInteraction
+        from railrough.components.track.interaction import WheelTrackInteraction
 
         res = WheelTrackInteraction(p).solve(None)
         force = np.atleast_2d(np.asarray(res.force))[:1]
-        label = "smooth-rail force of railrough.components.interaction (40 m/s)"
+        label = "smooth-rail force of railrough.components.track.interaction (40 m/s)"
     except ImportError:
         force = np.full((1, N), p.wheel.static_load_N)
-        label = "constant 100 kN (railrough.components.interaction not available)"
+        label = "constant 100 kN (railrough.components.track.interaction not available)"
     rough = np.zeros(N)
     xi = [p.contact.creepage_long]
     w_c = passage_wear(p, force, rough, xi, [0], [0], model="carter")

@@ -15,10 +15,10 @@ from __future__ import annotations
 import numpy as np
 from contact import best_of  # benchmarks/contact.py, beside this script
 
+from railrough.components.config.scenario import load_parameters
 from railrough.components.contact import filter as cf
 from railrough.components.contact.elastic import elastic_from_params
 from railrough.components.contact.hertz import hertz_ellipse
-from railrough.components.parameters import load_parameters
 
 
 def main() -> None:

@@ -24,9 +24,9 @@ ISO = {0.20: 11.0, 0.10: 4.9, 0.04: -3.2, 0.02: -6.2}
 
 
 def main() -> int:
+    from railrough.components.config.scenario import load_parameters
     from railrough.components.contact.wear import own_response, passage_wear
-    from railrough.components.interaction import WheelTrackInteraction
-    from railrough.components.parameters import load_parameters
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     warnings.simplefilter("ignore")
     params = load_parameters()

@@ -20,10 +20,10 @@ import numpy as np
 
 
 def main() -> int:
+    from railrough.components.config.scenario import load_parameters
     from railrough.components.contact import wear as W
     from railrough.components.contact.elastic import elastic_from_params
     from railrough.components.contact.hertz import hertz_line
-    from railrough.components.parameters import load_parameters
 
     warnings.simplefilter("ignore")
     params = load_parameters()

@@ -27,10 +27,10 @@ from pathlib import Path
 def physics_block(grid_points: int, repeat: int) -> float:
     """Mean time of one solve plus one wear evaluation on the runs' initial profile (s), over ``repeat``
     in a row: a mean like the blocks' (whose run is also timed over many blocks)."""
+    from railrough.components.config.scenario import load_parameters
     from railrough.components.contact.wear import passage_wear
-    from railrough.components.interaction import WheelTrackInteraction
-    from railrough.components.parameters import load_parameters
     from railrough.components.roughness import initial_roughness
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     params = load_parameters(overrides=_numerics(grid_points))
     sim = WheelTrackInteraction(params)

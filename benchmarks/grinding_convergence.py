@@ -59,7 +59,7 @@ def main(argv=None) -> int:
     p.add_argument("reference", type=Path)
     p.add_argument("others", type=Path, nargs="+")
     args = p.parse_args(argv)
-    from railrough.components.parameters import load_parameters
+    from railrough.components.config.scenario import load_parameters
 
     params = load_parameters()
     ref = _runs(args.reference, params)

@@ -45,10 +45,10 @@ def main(argv=None) -> int:
     p.add_argument("--repeat", type=int, default=7)
     p.add_argument("--points", type=int, default=600)
     args = p.parse_args(argv)
+    from railrough.components.config.scenario import load_parameters
     from railrough.components.contact.wear import passage_wear, wear_relaxation
-    from railrough.components.interaction import WheelTrackInteraction
-    from railrough.components.parameters import load_parameters
     from railrough.components.roughness import integrate_block
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     warnings.simplefilter("ignore")
     params = load_parameters(overrides={"numerics.grid_points": args.points})

@@ -10,9 +10,9 @@ the quadrature tolerance of the scenario (1e-7), prints, each against a
 baseline measured in this run:
 
 1. the time to build the moving-load matrices
-   (railrough.components.moving_load: rule over g' >= 0 with the Bloch-wave
+   (railrough.components.track.moving_load: rule over g' >= 0 with the Bloch-wave
    poles of W subtracted, one panel tree shared by the wheel separations);
-   baseline: the first method (railrough.components.moving_load_reference:
+   baseline: the first method (railrough.components.track.moving_load_reference:
    one adaptive rule over the whole line, no pole subtraction); best of
    --repeat runs of each, alternating; the nodes of both rules and the
    largest difference of the matrices relative to their largest entry;
@@ -21,8 +21,8 @@ baseline measured in this run:
    factors; baseline: a dense solve of the same system without reuse.
 
 With ``--cells``, the interaction operator of one wheel on cells of n bays
-built from nothing (railrough.components.interaction with
-railrough.components.cell_moving_load; bays of 0.6 m with a 5 % spacing
+built from nothing (railrough.components.track.interaction with
+railrough.components.track.cell_moving_load; bays of 0.6 m with a 5 % spacing
 scatter, seed 1; --cell-wheels 4: the four wheels of a Class 87) with
 --cell-harmonics harmonics per bay (n times as many per cell), for each n
 given: the time of its moving-load matrices (the build less its LU) against
@@ -38,14 +38,19 @@ one growth block (forces and wear) against one bay's:
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-from railrough.components import moving_load, moving_load_reference
-from railrough.components.interaction import WheelTrackInteraction
-from railrough.components.parameters import load_parameters
-from railrough.components.track import TrackModel
+from railrough.components.track import moving_load
+from railrough.components.track.interaction import WheelTrackInteraction
+from railrough.components.config.scenario import load_parameters
+from railrough.components.track.model import TrackModel
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "reference"))
+import moving_load_reference  # noqa: E402  (the tests' reference method)
 
 CLASS87_OFFSETS = [0.0, 3.3, 10.0, 13.3]
 
@@ -138,7 +143,7 @@ def _block(params, interaction) -> float:
 def cells(bays: list[int], per_bay: int, speed: float, wheels: int = 1) -> None:
     import tracemalloc
 
-    from railrough.components.cell import Cell
+    from railrough.components.config.cell import Cell
 
     params = load_parameters(overrides={"operation.wheel_offsets_m": CLASS87_OFFSETS[:wheels],
                                         "operation.speed_m_s": speed})

@@ -36,13 +36,13 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..errors import RailroughError
-
 from .. import __version__
-from ..components import parameter_table as table
-from ..components import signal_table as signals
+from ..components.config import parameter_table as table
+from ..components.config import signal_table as signals
+from ..errors import RailroughError
 from ._parameters import describe
-from ._pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Status, Fmi2Variability, Integer, Real, String
+from ._pythonfmu import (Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Status, Fmi2Variability, Integer, Real,
+                         String)
 from .runtime.bridge import Discarded
 
 __all__ = ["RailroughSlave", "InputError", "STATE_FORMAT"]
@@ -69,7 +69,7 @@ class RailroughSlave(Fmi2Slave):
     BAYS: int = 1
     #: Number of wheels (structural).
     WHEELS: int = 1
-    #: The FMU (model) name in the signal table (:mod:`railrough.components.signal_table`).
+    #: The FMU (model) name in the signal table (:mod:`railrough.components.config.signal_table`).
     MODEL: str = ""
     #: True if the outputs come from a state that a step advances and that the inputs change only
     #: through the step (the store's profile); False for a feedthrough slave whose outputs depend
@@ -177,7 +177,7 @@ class RailroughSlave(Fmi2Slave):
             if var.name in out:
                 continue
             if var.causality == Fmi2Causality.input and base in self._signals:
-                out[var.name] = self._signals[base].bounds()
+                out[var.name] = table.signal_bounds(self._signals[base])
             elif var.causality == Fmi2Causality.parameter and base in self._param_declarations:
                 decl = self._param_declarations[base]
                 if decl.kind in ("real", "integer", "reals"):
@@ -262,7 +262,7 @@ class RailroughSlave(Fmi2Slave):
             raise ValueError(f"{self.MODEL} neither produces nor consumes the signal {name}")
         self._signals[name] = sig
         unit = "" if sig.unit == "1" else sig.unit
-        start = sig.default() if causality == "input" else (False if sig.kind == "boolean" else 0.0)
+        start = table.signal_start(sig) if causality == "input" else (False if sig.kind == "boolean" else 0.0)
         if sig.shape == "scalar":
             self.scalar(name, causality, unit, self.describe_element(sig, ()), value=start)
             return None
@@ -364,7 +364,7 @@ class RailroughSlave(Fmi2Slave):
 
     def check_inputs(self) -> None:
         """Raise :class:`InputError` naming the first input element not finite or outside the range of
-        its signal (:mod:`railrough.components.signal_table`).
+        its signal (:mod:`railrough.components.config.signal_table`).
 
         Checks only after an input changed (a block reads its inputs once).
         """
@@ -375,7 +375,7 @@ class RailroughSlave(Fmi2Slave):
         values += [(name, self._arrays[name], False) for name in self._input_arrays]
         for name, arr, scalar in values:
             sig = self._signals.get(name)
-            lo, hi, lo_open, hi_open = sig.bounds() if sig is not None else (-math.inf, math.inf, True, True)
+            lo, hi, lo_open, hi_open = table.signal_bounds(sig) if sig is not None else (-math.inf, math.inf, True, True)
             with np.errstate(invalid="ignore"):
                 ok = np.isfinite(arr) & ((arr > lo) if lo_open else (arr >= lo)) & ((arr < hi) if hi_open else (arr <= hi))
             if ok.all():
@@ -383,7 +383,7 @@ class RailroughSlave(Fmi2Slave):
             idx = tuple(int(i) for i in np.argwhere(~ok)[0])
             label = name if scalar else f"{name}[{','.join(str(i + 1) for i in idx)}]"
             value = float(arr[idx])
-            problems = sig.check(value, label) if sig is not None else [f"input {label} = {value!r} is not finite"]
+            problems = table.check_signal(sig, value, label) if sig is not None else [f"input {label} = {value!r} is not finite"]
             raise InputError(problems[0])
         self._unchecked = False
 

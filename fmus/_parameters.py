@@ -1,20 +1,20 @@
 """FMU parameters from the parameter table.
 
-Each declaration of :mod:`railrough.components.parameter_table` becomes the
-FMU parameter :attr:`~railrough.components.parameter_table.Declaration.fmi`
+Each declaration of :mod:`railrough.components.config.parameter_table` becomes the
+FMU parameter :attr:`~railrough.components.config.parameter_table.Declaration.fmi`
 (``rail.density_kg_m3``; the run settings carried by a slave under their FMU
 name, ``initial.kind``) with the table's unit and a description that states
 the meaning, the allowed range and the source.  List values
 (``operation.wheel_offsets_m``) are scalarised 1-based,
-``operation.wheel_offsets_m[1]`` .. (:func:`railrough.components.scenario.flatten`).
+``operation.wheel_offsets_m[1]`` .. (:func:`railrough.components.config.scenario.flatten`).
 """
 
 from __future__ import annotations
 
 from typing import Any, Iterator
 
-from ..components import parameter_table as table
-from ..components.scenario import flatten
+from ..components.config import parameter_table as table
+from ..components.config.scenario import flatten
 
 __all__ = ["UNITS", "describe", "parameter_items"]
 

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..components import parameter_table as table
-from ..components import signal_table as signals
-from ..components.parameter_table import default_document
-from ..components.parameters import CELL_LISTS, parameters_from_document
-from ..components.scenario import flatten, unflatten
+from ..components.config import parameter_table as table
+from ..components.config import signal_table as signals
+from ..components.config.parameter_table import default_document
+from ..components.config.parameters import CELL_LISTS, parameters_from_document
+from ..components.config.scenario import flatten, unflatten
 from ._base import RailroughSlave
 from ._parameters import parameter_items
 
@@ -59,9 +59,9 @@ class ScenarioSlave(RailroughSlave):
                            check=lambda v, d=decl, n=name: d.check_element(v, label=f"parameter {n}"), declaration=decl)
 
     def build_parameters(self):
-        """Validated :class:`railrough.components.parameters.Parameters` from the FMU parameter values.
+        """Validated :class:`railrough.components.config.parameters.Parameters` from the FMU parameter values.
 
-        The same check as every command's (:func:`railrough.components.parameters.validate`),
+        The same check as every command's (:func:`railrough.components.config.parameters.validate`),
         before any work.
         """
         self.check_structure()

@@ -31,7 +31,7 @@ def structure_defaults(grid_points: int | None = None, wheels: int | None = None
     """Complete structural settings from the defaults of the parameter set: ``grid_points`` per bay,
     the wheel offsets, the ``bays`` of the period (``cell.bays``), and the bands of the period's grid."""
     from ..components import roughness as rg
-    from ..components.parameters import default_document
+    from ..components.config.parameters import default_document
 
     doc = default_document()
     n = int(grid_points or doc["numerics"]["grid_points"])

@@ -5,8 +5,8 @@ and the static wheel loads ``static_load_N[w]`` (a vehicle supplies them;
 their start values are the scenario's, Table 1's); outputs ``force[w,i]``
 (N), the normal force of wheel ``w`` at rail position ``x_i = (i-1) L/N``,
 and ``loss_of_contact``; the variables are those of the signal table
-(:mod:`railrough.components.signal_table`).
-Wraps :class:`railrough.components.interaction.WheelTrackInteraction`: one
+(:mod:`railrough.components.config.signal_table`).
+Wraps :class:`railrough.components.track.interaction.WheelTrackInteraction`: one
 operator per speed, built once, kept in memory and, with the parameter
 ``cache.directory``, on disk across runs (the static load only scales the
 parametric excitation: no new operator).
@@ -41,7 +41,7 @@ class TrackDynamics(ScenarioSlave):
         self._cache = None
 
     def initialise(self) -> None:
-        from ..components.operator_cache import OperatorCache
+        from ..components.track.operator_cache import OperatorCache
 
         self.params = self.build_parameters()
         self.check_declared()
@@ -52,7 +52,7 @@ class TrackDynamics(ScenarioSlave):
         """The factorised operator of a speed (built once per instance, matrices from the cache)."""
         sim = self._sims.get(speed)
         if sim is None:
-            from ..components.interaction import WheelTrackInteraction
+            from ..components.track.interaction import WheelTrackInteraction
 
             if len(self._sims) >= SPEEDS_HELD:
                 self._sims.pop(next(iter(self._sims)))
@@ -60,7 +60,7 @@ class TrackDynamics(ScenarioSlave):
         return sim
 
     def compute(self) -> None:
-        from ..components.interaction import LossOfContactWarning
+        from ..components.track.interaction import LossOfContactWarning
 
         speed, loads = float(self._scalars["speed_m_s"]), self.static_load.copy()
         with warnings.catch_warnings():

@@ -2,9 +2,9 @@
 
 Outputs, for the block that starts at the current FMI time (passages so far),
 the vehicle's per-block quantities of the signal table
-(:func:`railrough.components.signal_table.vehicle_signals`): ``speed_m_s``,
+(:func:`railrough.components.config.signal_table.vehicle_signals`): ``speed_m_s``,
 and per wheel ``static_load_N[w]``, ``creepage_long[w]``, ``creepage_lat[w]``,
-``spin[w]`` (1/m), from :mod:`railrough.components.traffic`: the constant
+``spin[w]`` (1/m), from :mod:`railrough.components.vehicle.traffic`: the constant
 vehicle of the parameters ``vehicle.<name>`` (default: the scenario's speed,
 Table 1's load and creepage), a timetable over passages
 (``traffic.timetable``, CSV), or a traffic mix (``traffic.mix``: the
@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import json
 
-from ..components import signal_table as signals
-from ..components.traffic import Timetable, Vehicle, mix_from_entries
+from ..components.config import signal_table as signals
+from ..components.vehicle.traffic import Timetable, Vehicle, mix_from_entries
 from ._base import RailroughSlave
 
 __all__ = ["VehicleCreepage"]

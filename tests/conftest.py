@@ -45,6 +45,8 @@ settings.register_profile("explore", derandomize=False, deadline=None, max_examp
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 HERE = Path(__file__).parent
+# Independent reference methods the tests compare railrough against (imported only by tests and benchmarks).
+sys.path.insert(0, str(HERE / "reference"))
 #: Points of the small grid of :func:`small_scenario` and :func:`fmu_dir` (harmonics to L/31).
 SMALL_GRID = 64
 FOLDERS = ("unit", "fmu", "integration")

@@ -44,7 +44,7 @@ class Elastic:
 
 
 def elastic_from_params(params) -> Elastic:
-    """The contact elastic constants of a :class:`~railrough.components.parameters.Parameters` set.
+    """The contact elastic constants of a :class:`~railrough.components.config.parameters.Parameters` set.
 
     G is the rail's shear modulus and nu is ``params.poisson_ratio``
     (E/(2G) - 1 = 0.296 for Table 1 unless a scenario sets it).

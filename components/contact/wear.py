@@ -47,7 +47,7 @@ import math
 
 import numpy as np
 
-from .. import parameter_table as _table
+from ..config import parameter_table as _table
 from . import carter as _carter
 from .elastic import elastic_from_params
 from .fastsim import fastsim
@@ -466,7 +466,7 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
         iteration); default ``params.wheel.static_load_N``.
     period_m : float, optional
         The period of the grid [m] when it is not one sleeper bay (a cell of several bays,
-        :class:`~railrough.components.cell.Cell`): the grid is then the ``N`` points of ``roughness``
+        :class:`~railrough.components.config.cell.Cell`): the grid is then the ``N`` points of ``roughness``
         over it; default the scenario's period, ``params.period_m`` over ``params.period_points`` (one bay,
         or its ``[cell]``).
 

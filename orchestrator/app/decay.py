@@ -3,7 +3,7 @@
 Per one-third-octave band (100 Hz - 5 kHz): the decay rate of the rail's
 least attenuated Bloch wave and the EN 15461 rate from transfer receptances
 with the reference at mid-span (the standard) and above a sleeper, against
-the ISO 3095:2013 lower limit (:mod:`railrough.components.decay`; method and
+the ISO 3095:2013 lower limit (:mod:`railrough.components.track.decay`; method and
 figures in docs/track.md): :func:`decay_rates`, then ``decay.csv``
 (:func:`write_csv`), ``decay.png`` (:func:`plot`) and the printed table
 (:func:`table`).
@@ -21,9 +21,9 @@ COLUMNS = ("frequency_Hz", "bloch_dB_per_m", "bloch_near_dB_per_m", "en15461_mid
 
 
 def decay_rates(params, points_per_band: int):
-    """The decay rates of the track of ``params`` (:func:`railrough.components.decay.track_decay_rates`)."""
-    from railrough.components.decay import track_decay_rates
-    from railrough.components.track import TrackModel
+    """The decay rates of the track of ``params`` (:func:`railrough.components.track.decay.track_decay_rates`)."""
+    from railrough.components.track.decay import track_decay_rates
+    from railrough.components.track.model import TrackModel
 
     return track_decay_rates(TrackModel.from_parameters(params), points_per_band=points_per_band)
 

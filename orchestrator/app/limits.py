@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from railrough.components import signal_table as signals
+from railrough.components.config import signal_table as signals
 
 __all__ = ["Limits", "WEAR_CHANGE", "VEHICLE"]
 

@@ -68,7 +68,7 @@ class NoiseBands:
 
 def settings_of(settings: dict[str, Any]) -> dict[str, Any]:
     """The run's ``[run.noise]`` settings (the defaults for results without them)."""
-    from railrough.components import parameter_table as table
+    from railrough.components.config import parameter_table as table
 
     noise = dict(table.default_run()["noise"])
     noise.update(((settings.get("run") or {}).get("noise") or {}))
@@ -77,10 +77,8 @@ def settings_of(settings: dict[str, Any]) -> dict[str, Any]:
 
 def _physics(settings: dict[str, Any]):
     """The scenario's parameter set (the defaults where the results hold no scenario)."""
-    from railrough.components.parameter_table import PHYSICS_SECTIONS
-    from railrough.components.parameters import parameters_from_document
-    from railrough.components.scenario import merge
-    from railrough.components.parameter_table import default_document
+    from railrough.components.config.parameter_table import PHYSICS_SECTIONS, default_document
+    from railrough.components.config.parameters import merge, parameters_from_document
 
     given = settings.get("scenario") or {}
     return parameters_from_document(merge(default_document(), {s: v for s, v in given.items()

@@ -49,7 +49,7 @@ from typing import Any
 
 import numpy as np
 
-from railrough.components import signal_table as signals
+from railrough.components.config import signal_table as signals
 
 from ..cosim.observers import MASTER_FIELDS
 from ..cosim.records import RecordLog
@@ -68,7 +68,7 @@ MASTER_VARIABLES = (("time", "passages", "1", "vehicle passages so far (every wh
 _DIMS = {"scalar": None, "point": "x", "band": "band", "harmonic": "harmonic", "wheel": "wheel"}
 
 #: Observed role -> (netCDF variable, second dimension or None, unit, long name): the recorded signals of the
-#: signal table (:func:`railrough.components.signal_table.observed`), the role named as the signal's result.
+#: signal table (:func:`railrough.components.config.signal_table.observed`), the role named as the signal's result.
 ROLES = {s.result: (s.result, _DIMS[s.shape], s.unit, s.describe(()) if s.shape == "scalar" else
                     s.description.replace("{w}", "w").replace("{i}", "i").replace("{n}", "n").replace("{b}", "b"))
          for s in signals.observed() if s.kind in ("real", "boolean")}
@@ -564,8 +564,8 @@ def write_report(path: Path, log: RecordLog, constants: dict[str, np.ndarray], s
 
 def _cell(parameters: dict[str, Any]):
     """The cell of several bays the track FMU ran on (from its recorded ``cell.*`` parameters), or None."""
-    from railrough.components.cell import Cell
-    from railrough.components.parameters import CELL_LISTS
+    from railrough.components.config.cell import Cell
+    from railrough.components.config.parameters import CELL_LISTS
 
     key = "track.cell.{}".format
     bays = int(parameters.get(key("bays"), 1))

@@ -10,13 +10,13 @@ The master runs any system; this module builds the one a scenario describes
 
 Components ``store`` (RoughnessStore), ``track`` (TrackDynamics), ``contact``
 (ContactWear) and ``vehicle`` (VehicleCreepage); the connections are the
-signal table's (:mod:`railrough.components.signal_table`: each signal from
+signal table's (:mod:`railrough.components.config.signal_table`: each signal from
 its producer to each of its consumers, element by element).  Every
 parameter is bound explicitly: the physics set for the track and the
 contact (but for the vehicle's per-block quantities, which reach them from
 the vehicle), the profile's period and grid and the initial roughness for
 the store, the vehicle's constants and traffic for the vehicle.  The
-scenario is checked first (:func:`railrough.components.scenario.load_scenario`,
+scenario is checked first (:func:`railrough.components.config.scenario.load_scenario`,
 the one check).
 """
 
@@ -26,9 +26,9 @@ import json
 from pathlib import Path
 from typing import Any
 
-from railrough.components import parameter_table as table
-from railrough.components import signal_table as signals
-from railrough.components.scenario import Scenario, ScenarioError, load_scenario
+from railrough.components.config import parameter_table as table
+from railrough.components.config import signal_table as signals
+from railrough.components.config.scenario import Scenario, ScenarioError, load_scenario
 
 from ..cosim.system import Component, Connection
 from .system import RailroughSystem
@@ -68,7 +68,7 @@ def system_from_scenario(scenario: dict[str, Any] | str | Path | None = None,
 
     ``overrides`` are run settings (e.g. from the command line, ``{"passages": 2e4}``)
     applied last.  The whole scenario is checked first
-    (:class:`railrough.components.scenario.ScenarioError`).
+    (:class:`railrough.components.config.scenario.ScenarioError`).
     """
     sc = load_scenario(scenario, {f"run.{k}": v for k, v in (overrides or {}).items()})
     flat = sc.flat_physics()

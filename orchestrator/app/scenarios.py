@@ -1,8 +1,8 @@
 """The scenario check and the parameter table, as the command line uses them (pure Python, no numpy).
 
-What a command needs of :mod:`railrough.components.scenario`,
-:mod:`railrough.components.parameters` and the parameter table
-(:mod:`railrough.components.parameter_table`), named here so that the
+What a command needs of :mod:`railrough.components.config.scenario`,
+:mod:`railrough.components.config.parameters` and the parameter table
+(:mod:`railrough.components.config.parameter_table`), named here so that the
 command line sits on the application alone.
 """
 
@@ -10,10 +10,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from railrough.components import parameter_table as _table
-from railrough.components.parameters import MAX_WHEELS, ParameterError, structure_problems
-from railrough.components.scenario import (Scenario, ScenarioError, dotted_keys, load_scenario, read_scenario,
-                                           saturation_warning)
+from railrough.components.config import parameter_table as _table
+from railrough.components.config.parameters import MAX_WHEELS, ParameterError, structure_problems
+from railrough.components.config.scenario import (Scenario, ScenarioError, dotted_keys, load_scenario, read_scenario,
+                                                  saturation_warning)
 
 __all__ = ["MAX_WHEELS", "ParameterError", "Scenario", "ScenarioError", "dotted_keys", "load_scenario",
            "read_scenario", "saturation_warning", "structure_problems", "reference", "choices", "default", "check", "shown"]

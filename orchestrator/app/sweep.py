@@ -28,9 +28,9 @@ or, instead of ``[sweep.keys]``, an explicit list of cases, each setting any key
 
 Relative file names in the base scenario file are relative to that file,
 those of the sweep file (the swept values) to the sweep file.  Every case is
-checked (:func:`railrough.components.scenario.load_scenario`) before any run;
+checked (:func:`railrough.components.config.scenario.load_scenario`) before any run;
 a bad sweep file raises :class:`SweepError`, bad cases a
-:class:`~railrough.components.scenario.ScenarioError` naming the case.
+:class:`~railrough.components.config.scenario.ScenarioError` naming the case.
 
 Each case is an independent run (:func:`railrough.orchestrator.app.runner.run`)
 in its own folder, one task on dask.distributed: a local cluster of process
@@ -80,8 +80,8 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 import railrough
-from railrough.components import parameter_table as table
-from railrough.components.scenario import ScenarioError, dotted_keys, load_scenario, read_scenario, toml_text
+from railrough.components.config import parameter_table as table
+from railrough.components.config.scenario import ScenarioError, dotted_keys, load_scenario, read_scenario, toml_text
 from railrough.errors import RailroughError
 
 __all__ = ["SweepError", "Case", "Sweep", "CasePlan", "read_sweep", "plan", "run_case", "run_sweep",
@@ -512,7 +512,7 @@ def run_case(spec: Mapping[str, Any]) -> dict[str, Any]:
         ``start`` (``new`` or ``resumed``) and ``wall_time_s``; a failure's traceback is in
         ``error.txt`` of the case's folder.
     """
-    from ..cosim.checkpoints import CheckpointError, Checkpointer
+    from ..cosim.checkpoints import Checkpointer, CheckpointError
     from .runner import resume, run
 
     out = Path(spec["directory"])

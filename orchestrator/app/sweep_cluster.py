@@ -41,7 +41,7 @@ WARM_MODULES = ("railrough.orchestrator.app.sweep", "railrough.orchestrator.app.
                 "railrough.orchestrator.app.slaves", "railrough.orchestrator.app.results",
                 "railrough.fmus.registry", "railrough.fmus.inprocess", "railrough.fmus.track_dynamics",
                 "railrough.fmus.contact_wear", "railrough.fmus.roughness_store", "railrough.fmus.vehicle_creepage",
-                "railrough.components.interaction", "railrough.components.contact", "netCDF4", "tqdm")
+                "railrough.components.track.interaction", "railrough.components.contact", "netCDF4", "tqdm")
 
 
 class SweepClusterError(RailroughError):

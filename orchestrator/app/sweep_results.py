@@ -79,7 +79,7 @@ def _attributes(present: Sequence, name: str) -> dict[str, str]:
 
 def _key_attributes(key: str) -> dict[str, str]:
     """The CF attributes of a swept key's coordinate: its unit and meaning from the parameter table."""
-    from railrough.components import parameter_table as table
+    from railrough.components.config import parameter_table as table
 
     try:
         d = table.by_key(key)
@@ -272,7 +272,7 @@ def key_scale(key: str, values: Sequence[Any]) -> tuple[str, str, float]:
     """How a swept key is shown: its short name (parameter table), the unit with the SI prefix that suits its
     ``values`` (the smallest of them 1 or more: MN/m for 7e7 N/m; mm for lengths under 10 cm) and the factor to
     that unit."""
-    from railrough.components import parameter_table as table
+    from railrough.components.config import parameter_table as table
 
     try:
         d = table.by_key(key)

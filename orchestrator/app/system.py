@@ -29,11 +29,10 @@ from pathlib import Path
 from typing import Any, Callable
 
 import railrough
-from railrough.components import parameter_table as table
-from railrough.components.parameters import RunSettings, run_settings_from_document
-from railrough.components.scenario import ScenarioError, check_run, merge
-
-from railrough.components import signal_table as signals
+from railrough.components.config import parameter_table as table
+from railrough.components.config import signal_table as signals
+from railrough.components.config.parameters import RunSettings, merge, run_settings_from_document
+from railrough.components.config.scenario import ScenarioError, check_run
 
 from ..cosim.config import RunConfig
 from ..cosim.observers import every_output
@@ -89,7 +88,7 @@ class RailroughSystem(System):
 
     @property
     def settings_record(self) -> RunSettings:
-        """:attr:`run` as its typed record (:class:`railrough.components.parameters.RunSettings`)."""
+        """:attr:`run` as its typed record (:class:`railrough.components.config.parameters.RunSettings`)."""
         return run_settings_from_document(self.run)
 
     def config(self) -> RunConfig:

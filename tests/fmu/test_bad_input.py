@@ -11,10 +11,10 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from railrough.components import parameter_table as table
 from railrough.components import roughness as rg
-from railrough.components.scenario import ScenarioError, load_scenario
-from railrough.components.traffic import Timetable, Vehicle
+from railrough.components.config import parameter_table as table
+from railrough.components.config.scenario import ScenarioError, load_scenario
+from railrough.components.vehicle.traffic import Timetable, Vehicle
 
 #: ``--hypothesis-profile=explore`` (tests/conftest.py) multiplies them by ten.
 SCALE = settings.default.max_examples // 100
@@ -43,7 +43,7 @@ def _nested(key: str, value):
 @example({"run.components": {"\n": 0}})  # found so too: a table key printed raw
 @example({"operation.speed_m_s": 1.3e-4})  # found so too: accepted, then 2 minutes in the quadrature
 def test_a_generated_scenario_is_valid_or_refused_naming_each_bad_key(given_values):
-    from railrough.components.scenario import merge
+    from railrough.components.config.parameters import merge
 
     entries = list(given_values.items())
     doc: dict = {}

@@ -45,7 +45,7 @@ def test_the_key_changes_with_the_code_the_fmus_carry(tmp_path, monkeypatch):
     structure = build.registry.structure_defaults(48)
     before = build.build_key(structure)
     files = build.embed.package_files()
-    files["components/track.py"] += b"\n# changed\n"
+    files["components/track/model.py"] += b"\n# changed\n"
     monkeypatch.setattr(build.embed, "package_files", lambda: files)
     after = build.build_key(structure)
     assert before["package"] != after["package"] and before["structure"] == after["structure"]

@@ -4,8 +4,8 @@ import json
 
 import pytest
 
-from railrough.components import parameter_table as table
-from railrough.components import signal_table as signals
+from railrough.components.config import parameter_table as table
+from railrough.components.config import signal_table as signals
 
 SMALL_GRID = 64  # the grid of the fmu_dir fixture (tests/conftest.py)
 #: The keys whose values the vehicle supplies per block: inputs of the track and the contact, not parameters.
@@ -56,7 +56,7 @@ def test_the_vehicle_quantities_are_inputs_of_the_track_and_the_contact_not_para
     for sig in signals.inputs_of(fmu):
         if sig.per_block:
             name = f"{sig.name}[1]" if sig.per_wheel else sig.name
-            assert variables[name].causality == "input" and float(variables[name].start) == sig.default(), name
+            assert variables[name].causality == "input" and float(variables[name].start) == table.signal_start(sig), name
 
 
 @pytest.mark.parametrize("fmu", ["TrackDynamics", "ContactWear", "RoughnessStore", "VehicleCreepage"])
@@ -72,7 +72,7 @@ def test_the_model_description_gives_each_declared_range_as_min_and_max(fmu_dir,
     for v in md.modelVariables:
         base = v.name.partition("[")[0]
         if v.causality == "input":
-            lo, hi, lo_open, hi_open = signals.by_name(base).bounds()
+            lo, hi, lo_open, hi_open = table.signal_bounds(signals.by_name(base))
         elif v.causality == "parameter" and v.type in ("Real", "Integer"):
             key = next((d.key for d in table.ALL if d.fmi == base), None)
             if base.startswith("vehicle."):  # the vehicle's constants: the declarations of its signals

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from railrough.components.parameters import load_parameters
+from railrough.components.config.scenario import load_parameters
 from railrough.orchestrator.app.slaves import FmuSlave, SlaveError
 
 N = 64
@@ -77,7 +77,7 @@ def test_contact_wear_rejects_invalid_parameters(fmu_dir):
 
 
 def test_track_dynamics_fmu_equals_component(fmu_dir):
-    from railrough.components.interaction import WheelTrackInteraction
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     params = load_parameters(overrides=small_params())
     sim = WheelTrackInteraction(params)

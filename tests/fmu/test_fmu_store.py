@@ -5,7 +5,7 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from railrough.components import roughness as rg
-from railrough.components.traffic import Timetable, Vehicle
+from railrough.components.vehicle.traffic import Timetable, Vehicle
 from railrough.orchestrator.app.slaves import FmuSlave, SlaveError, open_local
 from railrough.orchestrator.cosim.system import Component
 
@@ -332,8 +332,8 @@ def test_store_integrates_the_contacts_own_response_implicitly(fmu_dir):
 
 def test_the_contact_on_the_profile_outputs_its_own_response(fmu_dir):
     """ContactWear with steady2d: wear_relaxation_re/_im are wear_relaxation's T_n, harmonic by harmonic."""
+    from railrough.components.config.scenario import load_parameters
     from railrough.components.contact.wear import wear_relaxation
-    from railrough.components.parameters import load_parameters
 
     c = FmuSlave("contact", fmu_dir / "ContactWear.fmu")
     try:

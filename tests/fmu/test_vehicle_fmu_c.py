@@ -22,7 +22,7 @@ import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Discard,
-                       fmi2Error, fmi2FMUstate, fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2Terminated)
+                       fmi2DoStepStatus, fmi2Error, fmi2FMUstate, fmi2LastSuccessfulTime, fmi2Terminated)
 from fmpy.validation import validate_fmu
 
 EXAMPLE = Path(__file__).parents[2] / "examples" / "vehicle_fmu"
@@ -441,7 +441,7 @@ def test_the_c_vehicle_supplies_the_vehicle_quantities_of_the_signal_table(built
     table's vehicle quantities, so every one of them must be an output of the vehicles in C, with the
     table's unit and one element per wheel where the table says so (and a quantity added to the table
     fails here until the C vehicles supply it)."""
-    from railrough.components import signal_table as signals
+    from railrough.components.config import signal_table as signals
 
     for fmu, w in ((built[wheels][0], wheels), (fault_fmu, 1)):
         md = read_model_description(str(fmu))

@@ -1,7 +1,7 @@
 """Runs on a track whose period is a cell of several bays ([cell]): the whole system, its FMUs and the SSP.
 
 A cell of equal bays is the single bay repeated, so its run must give the single bay's profile twice (the
-cell's moving loads come from another quadrature, :mod:`railrough.components.cell_moving_load`); a cell of
+cell's moving loads come from another quadrature, :mod:`railrough.components.track.cell_moving_load`); a cell of
 unequal bays and pads runs through the FMUs as the in-process growth loop of the studies does through the
 components (:func:`railrough.orchestrator.app.studies._loop.grow`), a cell given bay by bay (a hanging sleeper)
 as the same cell built by hand, and libcosim runs its exported SSP.  The scenario check, the cost said before a
@@ -12,9 +12,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from railrough.components.interaction import WheelTrackInteraction
-from railrough.components.parameters import load_parameters
-from railrough.components.scenario import load_scenario
+from railrough.components.config.scenario import load_parameters, load_scenario
+from railrough.components.track.interaction import WheelTrackInteraction
 from railrough.orchestrator.app.runner import export_ssp, run
 from railrough.orchestrator.app.scenarios import ScenarioError
 from railrough.orchestrator.app.studies._loop import grow
@@ -233,7 +232,7 @@ EXPLICIT = {"bays": 3, "bay_factors": [0.95, 1.08, 0.97], "pad_factors": [1.0, 1
 
 @pytest.mark.slow
 def test_a_cell_given_bay_by_bay_with_a_hanging_sleeper_runs_as_that_cell(tmp_path):
-    from railrough.components.cell import Cell
+    from railrough.components.config.cell import Cell
 
     start = _profile(3 * SMALL, seed=8)
     cell = Cell((0.57, 0.648, 0.582), (1.0, 1.6, 0.7), (1.0, 0.0, 1.0), (1.0, 1.0, 2.0))  # built here, by hand

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from railrough.components.parameters import load_parameters
+from railrough.components.config.scenario import load_parameters
 from railrough.orchestrator.cli import main
 
 KEYS = {"a_m", "b_m", "p0_Pa", "Fx_N", "Fy_N", "adhesion_fraction", "wear_per_passage_m"}

@@ -16,9 +16,9 @@ import pytest
 import xarray as xr
 
 SMALL_GRID = 64  # the small grid of the shared fixtures (tests/conftest.py)
-from railrough.orchestrator.cosim.algorithms import SystemRefused
-from railrough.orchestrator.app.slaves import FmuRefused
 from railrough.orchestrator.app.runner import export_ssp, resume, run
+from railrough.orchestrator.app.slaves import FmuRefused
+from railrough.orchestrator.cosim.algorithms import SystemRefused
 
 N = SMALL_GRID
 CYCLE, LAG, TRACTION, BRAKING = 20000.0, 0.0, 0.002, -0.001
@@ -61,9 +61,9 @@ def reference(scenario, tmp_path_factory):
 
 def test_the_c_vehicle_drives_the_wear_block_by_block(reference):
     """Each block's creepage is the C vehicle's, and its wear is what the components give for it."""
+    from railrough.components.config.scenario import load_scenario
     from railrough.components.contact.wear import passage_wear
-    from railrough.components.interaction import WheelTrackInteraction
-    from railrough.components.scenario import load_scenario
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     out, result = reference
     assert result["finished"] and result["blocks"] == 6
@@ -314,7 +314,7 @@ def _count_calls(monkeypatch, package: str = "railrough"):
     carries, ``railrough_fmu_<digest>``)."""
     import importlib
 
-    interaction = importlib.import_module(f"{package}.components.interaction")
+    interaction = importlib.import_module(f"{package}.components.track.interaction")
     wear = importlib.import_module(f"{package}.components.contact.wear")
     counts = {"solve": 0, "wear": 0, "relaxation": 0}
     solve, passage_wear, own_response = (interaction.WheelTrackInteraction.solve, wear.passage_wear,
@@ -377,7 +377,7 @@ def test_one_track_solve_and_one_wear_evaluation_per_block(small_scenario, backe
 
 
 def test_the_vehicle_supplies_speed_and_loads_and_operators_are_built_once_per_speed(small_scenario, tmp_path, monkeypatch):
-    from railrough.components import moving_load
+    from railrough.components.track import moving_load
 
     builds = {"n": 0}
     real = moving_load.moving_receptance_matrices
@@ -387,7 +387,7 @@ def test_the_vehicle_supplies_speed_and_loads_and_operators_are_built_once_per_s
         return real(*a, **k)
 
     monkeypatch.setattr(moving_load, "moving_receptance_matrices", counted)
-    import railrough.components.interaction as interaction
+    import railrough.components.track.interaction as interaction
     monkeypatch.setattr(interaction, "moving_receptance_matrices", counted)
     cache = tmp_path / "operators"
     table = tmp_path / "timetable.csv"
@@ -411,9 +411,9 @@ def test_the_vehicle_supplies_speed_and_loads_and_operators_are_built_once_per_s
 @pytest.mark.parametrize("backend", ["local", "fmu"])
 def test_the_gauss_seidel_order_is_derived_from_the_output_dependencies(small_scenario, backend, tmp_path, fmu_dir):
     """Feedthroughs (forces, wear) before their consumers; states (profile, vehicle) after theirs."""
-    from railrough.orchestrator.cosim.algorithms import derive_order
     from railrough.orchestrator.app.scenario_system import system_from_scenario
     from railrough.orchestrator.app.slaves import open_slaves
+    from railrough.orchestrator.cosim.algorithms import derive_order
 
     scen = tmp_path / "s.toml"
     scen.write_text(small_scenario(seed=1))

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from railrough.components.decay import track_decay_rates
-from railrough.components.parameters import load_parameters
-from railrough.components.track import TrackModel
+from railrough.components.config.scenario import load_parameters
+from railrough.components.track.decay import track_decay_rates
+from railrough.components.track.model import TrackModel
 from railrough.orchestrator.cli import main
 
 pytestmark = pytest.mark.slow  # seconds per test: left out by -m "not slow"

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from railrough.components.parameters import load_parameters
+from railrough.components.config.scenario import load_parameters
 from railrough.orchestrator.cli import main
 
 ROOT = Path(__file__).parents[2]

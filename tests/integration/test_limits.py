@@ -6,7 +6,7 @@ import math
 import numpy as np
 import xarray as xr
 
-from railrough.components.scenario import load_scenario
+from railrough.components.config.scenario import load_scenario
 from railrough.orchestrator.app.runner import run
 
 SMALL = {"numerics": {"grid_points": 64, "min_wavelength_m": 0.6 / 31}}

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from railrough.components.config.scenario import load_parameters
 from railrough.components.contact.elastic import elastic_from_params
 from railrough.components.contact.filter import contact_filter
-from railrough.components.parameters import load_parameters
 from railrough.orchestrator.app.runner import run
 from railrough.orchestrator.cli import main
 

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import railrough
+
 SMALL_GRID = 64  # the small grid of the shared fixtures (tests/conftest.py)
 from railrough.orchestrator.cli import main
 
@@ -69,10 +70,10 @@ def test_fmus_record_the_version_and_carry_their_code(fmu_dir):
         runtime = json.loads(zf.read("resources/runtime.json"))
         package = runtime["slave"].partition(".")[0]
         assert re.fullmatch(r"railrough_fmu_[0-9a-f]{12}", package)
-        carried = zf.read(f"resources/{package}/components/track.py")
+        carried = zf.read(f"resources/{package}/components/track/model.py")
         assert f"resources/{package}/_vendor/pythonfmu/fmi2slave.py" in names
         assert f"resources/{package}/components/data/kalker_coefficients.csv" in names
-    assert carried == (ROOT / "components" / "track.py").read_bytes()
+    assert carried == (ROOT / "components" / "track" / "model.py").read_bytes()
     assert runtime["requires"] == ["numpy>=1.26", "scipy>=1.11"] and runtime["guid"] == md.guid
     assert [n for n in names if n.startswith("binaries/")] == ["binaries/linux64/TrackDynamics.so"]
     assert not any("pythonfmu-export" in n for n in names)
@@ -143,8 +144,8 @@ def test_fmpy_simulate_runs_each_fmu_for_its_default_experiment(name, output, fm
     assert np.all(np.isfinite(values))
     if name == "ContactWear":
         # unconnected: each wheel presses with its static load on a smooth rail, at Table 1's creepage
+        from railrough.components.config.scenario import load_parameters
         from railrough.components.contact.wear import passage_wear
-        from railrough.components.parameters import load_parameters
 
         params = load_parameters(overrides={"numerics.grid_points": 64, "numerics.min_wavelength_m": 0.6 / 31})
         n = params.numerics.grid_points

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from railrough.components.interaction import WheelTrackInteraction
-from railrough.components.parameters import load_parameters
+from railrough.components.config.scenario import load_parameters
+from railrough.components.track.interaction import WheelTrackInteraction
 from railrough.orchestrator.cli import main
 
 pytestmark = pytest.mark.slow  # seconds per test: left out by -m "not slow"

@@ -13,8 +13,8 @@ import xarray as xr
 SMALL_GRID = 64  # the small grid of the shared fixtures (tests/conftest.py)
 from railrough.components.roughness import LEVEL_FLOOR_DB
 from railrough.orchestrator.app import results, style
-from railrough.orchestrator.cosim.records import RecordLog
 from railrough.orchestrator.app.runner import run
+from railrough.orchestrator.cosim.records import RecordLog
 
 ROOT = Path(__file__).resolve().parents[2]
 N = SMALL_GRID
@@ -319,14 +319,15 @@ def test_the_style_is_installed():
 
 
 def test_results_record_every_parameter_as_the_scenario_sets_it(tmp_path, small_scenario):
-    from railrough.orchestrator.app.runner import run
     import xarray as xr
+
+    from railrough.orchestrator.app.runner import run
 
     scen = tmp_path / "s.toml"
     scen.write_text(small_scenario(seed=3).replace("[run]", "[pad]\nstiffness_N_m = 2.0e8\n\n[run]"))
     run(scen, tmp_path / "o", backend="local", quiet=True, plots=False, overrides={"passages": 10000.0})
-    from railrough.components import parameter_table as table
-    from railrough.components.scenario import flatten, load_scenario
+    from railrough.components.config import parameter_table as table
+    from railrough.components.config.scenario import flatten, load_scenario
 
     flat = load_scenario(scen).flat_physics()
     with xr.open_dataset(tmp_path / "o" / "results.nc") as ds:
@@ -334,7 +335,7 @@ def test_results_record_every_parameter_as_the_scenario_sets_it(tmp_path, small_
     import railrough
 
     assert attrs["railrough_version"] == railrough.__version__
-    from railrough.components import signal_table as signals
+    from railrough.components.config import signal_table as signals
 
     vehicle = {s.declaration: s.name for s in signals.vehicle_signals()}
     for component in ("track", "contact"):

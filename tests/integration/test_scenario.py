@@ -6,7 +6,8 @@ import time
 
 import pytest
 
-from railrough.components.scenario import ScenarioError, apply_dotted, flatten, load_scenario, unflatten
+from railrough.components.config.parameters import ParameterError, apply_dotted
+from railrough.components.config.scenario import ScenarioError, flatten, load_scenario, unflatten
 from railrough.orchestrator.cli import main
 
 #: One bad physics value and one bad [run] value.
@@ -116,7 +117,7 @@ def test_overrides_are_dotted_and_checked():
     assert sc.parameters().pad.loss_factor == 0.3
     with pytest.raises(ScenarioError, match="run.passages = -1"):
         load_scenario(None, {"run.passages": -1})
-    with pytest.raises(ScenarioError, match="expected SECTION.KEY"):
+    with pytest.raises(ParameterError, match="expected SECTION.KEY"):
         apply_dotted({}, {"passages": 1})
 
 

@@ -54,7 +54,7 @@ def test_frequency_fixed_growth_is_blurred_and_wavelength_fixed_growth_stays(stu
 
 @pytest.fixture(scope="module")
 def ripples(tmp_path_factory):
-    from railrough.components.parameters import load_parameters
+    from railrough.components.config.scenario import load_parameters
     from railrough.orchestrator.app.studies import sleeper_ripples
 
     out = tmp_path_factory.mktemp("ripples")
@@ -90,7 +90,7 @@ SMALL_GRID = {"numerics.grid_points": 64, "numerics.min_wavelength_m": 0.6 / 31}
 
 def test_the_fig8_loop_is_the_co_simulation_of_four_wheels(tmp_path):
     """The study's exact variant grows what a run grows: four wheels, 64 points, 2 blocks of 2,500 passages."""
-    from railrough.components.parameters import load_parameters
+    from railrough.components.config.scenario import load_parameters
     from railrough.orchestrator.app.paper.growth import grow as run_growth
     from railrough.orchestrator.app.studies import fig8_hypotheses as f8
 
@@ -105,9 +105,8 @@ def test_the_fig8_loop_is_the_co_simulation_of_four_wheels(tmp_path):
 
 @pytest.fixture(scope="module")
 def fig8(tmp_path_factory):
-    from railrough.components.parameters import load_parameters
+    from railrough.components.config.scenario import load_parameters
     from railrough.orchestrator.app.studies import fig8_hypotheses as f8
-
     from railrough.orchestrator.app.studies._loop import paper_contact
 
     params = paper_contact(load_parameters())  # as the study's command runs it
@@ -130,7 +129,7 @@ def test_only_the_wear_in_the_first_wheels_frame_gives_the_papers_lower_four_whe
 
 @pytest.fixture(scope="module")
 def scatter(tmp_path_factory):
-    from railrough.components.parameters import load_parameters
+    from railrough.components.config.scenario import load_parameters
     from railrough.orchestrator.app.studies import sleeper_scatter as ss
 
     out = tmp_path_factory.mktemp("scatter")
@@ -176,7 +175,7 @@ def test_the_scatter_figures_come_from_the_runs(scatter, tmp_path):
 def test_the_scatter_study_takes_a_scenarios_settings_with_a_run_table(tmp_path):
     """The settings of a scenario with a [run] table (as `railrough study --scenario` gives them) do not break the
     study; its physics is the parameter set's (a soft pad grows less at the sleeper-passing wavelength)."""
-    from railrough.components.parameters import load_parameters
+    from railrough.components.config.scenario import load_parameters
     from railrough.orchestrator.app.studies import sleeper_scatter as ss
 
     small = {"numerics.grid_points": 64, "numerics.min_wavelength_m": 0.06}
@@ -191,7 +190,7 @@ def test_the_scatter_study_takes_a_scenarios_settings_with_a_run_table(tmp_path)
 
 @pytest.fixture(scope="module")
 def hanging(tmp_path_factory):
-    from railrough.components.parameters import load_parameters
+    from railrough.components.config.scenario import load_parameters
     from railrough.orchestrator.app.studies import hanging_sleeper as hs
 
     params = load_parameters(overrides={"numerics.grid_points": 64, "numerics.min_wavelength_m": 0.6 / 15,
@@ -209,7 +208,7 @@ def test_a_hanging_sleeper_raises_the_force_and_the_growth_in_its_bays(hanging):
     assert hung["force_ptp"][0] > 1.5 * on["force_ptp"][0] and hung["force_ptp"][0] > 1.2 * hung["force_ptp"][1:].max()
     assert np.argmax(hung["rms_bay"]) == 0 and hung["rms_bay"][0] > 2 * on["rms_bay"][0]
     # on ballast it is the single bay repeated: against the single bay's own operator and loop
-    from railrough.components.interaction import WheelTrackInteraction
+    from railrough.components.track.interaction import WheelTrackInteraction
     from railrough.orchestrator.app.studies import _loop
 
     p = params.replace(**{"operation.speed_m_s": hs.SPEED_M_S, "numerics.min_wavelength_m": kwargs["min_wavelength_m"]})

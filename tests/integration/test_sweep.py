@@ -21,9 +21,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from railrough.orchestrator.cli import main
-from railrough.components.scenario import toml_text
+from railrough.components.config.scenario import toml_text
 from railrough.orchestrator.app.sweep import SweepError, read_sweep, run_sweep
+from railrough.orchestrator.cli import main
 
 pytestmark = pytest.mark.slow  # seconds per test: left out by -m "not slow"
 

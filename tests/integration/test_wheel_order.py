@@ -60,8 +60,8 @@ timetable = "{table.name}"
 def _first_block(params, r0, h, fastsim=False):
     """Block 1 from the components: forces of the initial profile, each wheel's wear, the implicit update."""
     from railrough.components.contact.wear import passage_wear, wear_relaxation
-    from railrough.components.interaction import WheelTrackInteraction
     from railrough.components.roughness import integrate_block
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     loads, xi = np.array(LOADS), np.array(CREEPAGES)
     eta, phi = (np.array(LATERAL), np.array(SPIN)) if fastsim else (np.zeros(3), np.zeros(3))
@@ -93,7 +93,7 @@ def _run_matches_the_components(tmp_path, backend, fastsim=False):
 def _wear_of(params, r0, loads, xi, eta=(0.0, 0.0, 0.0), phi=(0.0, 0.0, 0.0)):
     """One passage's wear of the three wheels with these per-wheel values (the swapped cases)."""
     from railrough.components.contact.wear import passage_wear
-    from railrough.components.interaction import WheelTrackInteraction
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     loads = np.asarray(loads, dtype=float)
     force = np.maximum(WheelTrackInteraction(params).solve(r0, static_load=loads).force, 0.0)

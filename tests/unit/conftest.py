@@ -6,7 +6,7 @@ import pytest
 @pytest.fixture(scope="module")
 def model():
     """The track model of the default parameter set (Table 1)."""
-    from railrough.components.parameters import load_parameters
-    from railrough.components.track import TrackModel
+    from railrough.components.config.scenario import load_parameters
+    from railrough.components.track.model import TrackModel
 
     return TrackModel.from_parameters(load_parameters())

@@ -1,9 +1,9 @@
-"""The adaptive bisection of the wavenumber rules (components/moving_load_reference.bisect_panels): a panel
+"""The adaptive bisection of the wavenumber rules (components/track/quadrature.bisect_panels): a panel
 that holds only some entries (the cell's windows) is bisected as if it held them all, the others zero."""
 
 import numpy as np
 
-from railrough.components.moving_load_reference import bisect_panels
+from railrough.components.track.quadrature import bisect_panels
 
 # Entries of peaked integrands 1 / ((g - c)^2 + w^2) on [0, 10]: four proxies, then two point diagonals.
 CENTRES = np.array([1.3, 2.9, 6.1, 7.7, 3.4, 8.2])

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from railrough.components import roughness as rg
+from railrough.components.config.scenario import load_parameters
 from railrough.components.contact.wear import own_response, passage_wear, wear_relaxation
-from railrough.components.parameters import load_parameters
 
 PARAMS = load_parameters()
 N = PARAMS.numerics.grid_points
@@ -73,7 +73,7 @@ def test_the_contact_on_the_profile_damps_short_roughness_and_carters_patch_does
 def test_long_blocks_keep_the_grid_scale_quiet_only_when_implicit():
     """Three blocks of 100,000 passages from a profile at the ISO 3095 limit, track forces of each
     block: the harmonics shorter than 3 mm decay with the implicit update and grow without."""
-    from railrough.components.interaction import WheelTrackInteraction
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     params = PARAMS.replace(**{"contact.model": "steady2d"})
     sim = WheelTrackInteraction(params)

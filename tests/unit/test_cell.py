@@ -1,11 +1,11 @@
-"""The cell of several bays (components/cell.py): its geometry, supports and the errors it gives."""
+"""The cell of several bays (components/config/cell.py): its geometry, supports and the errors it gives."""
 
 import numpy as np
 import pytest
 
-from railrough.components.cell import Cell, CellError
-from railrough.components.parameters import load_parameters
-from railrough.components.track import TrackModel
+from railrough.components.config.cell import Cell, CellError
+from railrough.components.config.scenario import load_parameters
+from railrough.components.track.model import TrackModel
 
 
 @pytest.fixture(scope="module")
@@ -21,7 +21,7 @@ def test_supports_and_length_add_the_bays_up():
 
 def test_a_support_of_factors_one_is_the_tracks_own(model):
     omega = 2 * np.pi * np.array([10.0, 300.0, 2000.0])
-    k = Cell.uniform(2, 0.6).support_stiffness(model, omega)
+    k = model.cell_support_stiffness(Cell.uniform(2, 0.6), omega)
     np.testing.assert_allclose(k, np.stack([model.support_stiffness(omega)] * 2), rtol=1e-14)
 
 
@@ -29,7 +29,7 @@ def test_each_support_takes_its_own_factors(model):
     """A hanging sleeper (ballast 0): the pad in series with the sleeper's mass alone."""
     omega = np.array([2 * np.pi * 137.0])
     cell = Cell((0.55, 0.62), pad_factors=(1.3, 0.7), ballast_factors=(1.0, 0.0), loss_factors=(1.0, 2.0))
-    k = cell.support_stiffness(model, omega)[:, 0]
+    k = model.cell_support_stiffness(cell, omega)[:, 0]
     kp = 0.7 * model.k_pad * (1 + 2j * model.eta_pad)
     ms = model.m_sleeper * omega[0] ** 2
     assert k[1] == pytest.approx(kp * (-ms) / (kp - ms), rel=1e-14)
@@ -61,7 +61,7 @@ def test_a_scattered_cell_keeps_its_length_and_its_spread():
 
 
 def test_the_cost_estimate_grows_as_the_assembly_and_the_rule_do():
-    from railrough.components.cell_cost import ASSEMBLY_S, NODES_BAYS_EXPONENT, NODES_PER_HARMONIC, cell_cost
+    from railrough.components.config.cell_cost import ASSEMBLY_S, NODES_BAYS_EXPONENT, NODES_PER_HARMONIC, cell_cost
 
     one = cell_cost(10, 200, 6.0)
     # twice the bays at the same harmonics per bay: 2^0.41 times the nodes, each costing between twice (the

@@ -1,21 +1,23 @@
-"""Moving loads on a track whose period is a cell of several bays (components/cell_moving_load.py).
+"""Moving loads on a track whose period is a cell of several bays (components/track/cell_moving_load.py).
 
 Each check is against something computed another way: the lattice sums of one support
 (TrackModel.lattice_sum, lattice_remainder), the free rail's Green's function summed along the lattice,
 the single-bay moving-load matrices (moving_load_reference) for a cell of equal bays, and the support
-reactions of a truncated lattice solved directly (components/lattice.py) for the c -> 0 limit and the
+reactions of a truncated lattice solved directly (components/track/lattice.py) for the c -> 0 limit and the
 receptances of a cell with unequal bays and pads.
 """
 
 import numpy as np
 import pytest
 
-from railrough.components import cell_moving_load as cm
-from railrough.components import moving_load_reference as ref
-from railrough.components.cell import Cell
-from railrough.components.lattice import free_rail_receptance, lattice_receptances
-from railrough.components.parameters import load_parameters
-from railrough.components.track import TrackModel
+from railrough.components.config.cell import Cell
+from railrough.components.config.scenario import load_parameters
+from railrough.components.track import cell_moving_load as cm
+from railrough.components.track.lattice import free_rail_receptance, lattice_receptances
+from railrough.components.track.model import TrackModel
+from railrough.components.track.quadrature import initial_panels
+
+import moving_load_reference as ref
 
 #: A cell that is nothing special: unequal bays, unequal pads.
 UNEQUAL = Cell((0.55, 0.62, 0.58), pad_factors=(1.0, 1.6, 0.7))
@@ -76,7 +78,7 @@ def test_a_cell_of_equal_bays_is_the_single_bay_track(model, bays):
 
 def _lattice(model, cell, omega, cells=30):
     xs = (cell.supports[None, :] + cell.length * np.arange(-cells, cells + 1)[:, None]).ravel()
-    k = np.tile(cell.support_stiffness(model, np.array([omega]))[:, 0], 2 * cells + 1)[:, None]
+    k = np.tile(model.cell_support_stiffness(cell, np.array([omega]))[:, 0], 2 * cells + 1)[:, None]
     return lambda x_load, x_resp: lattice_receptances(model, np.array([omega]), xs, k, x_load, [x_resp])[0, 0]
 
 
@@ -133,7 +135,7 @@ SMALL = {"numerics.grid_points": 64, "numerics.min_wavelength_m": 0.06,  # 10 ha
 def test_equal_bays_give_the_single_bay_forces_and_growth(bays):
     """Forces on a rough rail and 3 blocks of growth: the cell's, over its n bays, are the single bay's
     repeated (two wheels 1.37 m apart, a random profile: nothing special)."""
-    from railrough.components.interaction import WheelTrackInteraction
+    from railrough.components.track.interaction import WheelTrackInteraction
     from railrough.orchestrator.app.studies import _loop as loop
 
     params = load_parameters().replace(**SMALL, **{"operation.wheel_offsets_m": [0.0, 1.37]})
@@ -161,7 +163,7 @@ def test_the_half_line_rule_of_the_periodic_interaction_equals_the_whole_line(mo
 
 
 def test_the_far_harmonics_interpolated_give_the_node_by_node_matrices(model, monkeypatch):
-    """The assembly interpolates the far harmonics of each interval of nodes (components/far_harmonics.py);
+    """The assembly interpolates the far harmonics of each interval of nodes (components/track/far_harmonics.py);
     with every node summed one by one the matrices agree to 1e-9 of the largest entry and each entry to
     1e-7 of its size or 1e-9 of the largest (unequal cell, 60 harmonics, two wheels 1.37 m apart, 40 m/s).
     The near harmonics of the intervals are not empty: both paths are taken."""
@@ -218,8 +220,8 @@ def test_the_cells_system_built_in_place_is_that_of_its_receptances():
     agree with those made from the receptance matrices (matrices_and_rule), and the in-place factors solve
     it.  Three wheels 0.83 m apart (two pairs share each of +-0.83 m), an unequal cell; a cached system is
     not factorised in the cache."""
-    from railrough.components.interaction import WheelTrackInteraction, receptance_system
-    from railrough.components.operator_cache import OperatorCache
+    from railrough.components.track.interaction import WheelTrackInteraction, receptance_system
+    from railrough.components.track.operator_cache import OperatorCache
 
     params = load_parameters().replace(**{**SMALL, "numerics.quadrature_tol": 1e-8,
                                                    "operation.wheel_offsets_m": [0.0, 0.83, 1.66]})
@@ -249,7 +251,7 @@ def test_a_panels_window_keeps_its_width_inside_the_harmonics():
     cell = Cell.scattered(4, 0.6, 0.05, seed=2)
     harmonics = 70  # fewer than the 2 x 16 x 4 of a full window: the ends matter
     # the whole line, as for Omega0 != 0 (at Omega0 = 0 the rule keeps g' >= 0)
-    lo, hi, kind, tails = ref._initial_panels(cell.length, harmonics, 1e-3, (0.0,), cm._cross_reach(cell, harmonics), 1)
+    lo, hi, kind, tails = initial_panels(cell.length, harmonics, 1e-3, (0.0,), cm._cross_reach(cell, harmonics), 1)
     roots = cm._Roots(lo, hi, kind, tails, 2 * np.pi / cell.length, cm._WINDOW * cell.bays, harmonics)
     a, b = roots.window(lo, hi, kind)
     assert np.all(a >= 0) and np.all(b <= 2 * harmonics)

@@ -8,12 +8,12 @@ rolling; the panel solver of steady2d.py (an independent discretisation of the s
 import numpy as np
 import pytest
 
+from railrough.components.config.scenario import load_parameters
 from railrough.components.contact import chebyshev2d as c2
 from railrough.components.contact import steady2d as sd
 from railrough.components.contact.carter import carter
 from railrough.components.contact.elastic import elastic_from_params
 from railrough.components.contact.hertz import hertz_line
-from railrough.components.parameters import load_parameters
 
 PARAMS = load_parameters()
 E = elastic_from_params(PARAMS).e_star

@@ -121,10 +121,10 @@ def test_fastsim_bad_inputs():
 def test_the_wear_rate_map_of_fig4a_takes_each_creepage_for_its_own_direction():
     """Fig. 4(a): pure longitudinal creepage pulls along x only, pure lateral along y only; at small
     creepage each force is Kalker's linear law with its own coefficient (C11 vs C22 differ for a != b)."""
+    from railrough.components.config.scenario import load_parameters
     from railrough.components.contact.elastic import elastic_from_params
     from railrough.components.contact.hertz import hertz_ellipse
     from railrough.components.contact.wear import fastsim_wear_rate_map
-    from railrough.components.parameters import load_parameters
 
     params = load_parameters()
     el = elastic_from_params(params)

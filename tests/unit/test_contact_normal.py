@@ -3,11 +3,10 @@
 import numpy as np
 import pytest
 
+from railrough.components.config.scenario import load_parameters
 from railrough.components.contact.elastic import Elastic, elastic_from_params
-from railrough.components.contact.hertz import (effective_curvature, hertz_ellipse, hertz_line, hertz_mn,
-                                      rail_curvature)
+from railrough.components.contact.hertz import effective_curvature, hertz_ellipse, hertz_line, hertz_mn, rail_curvature
 from railrough.components.contact.nonhertz import line_contact
-from railrough.components.parameters import load_parameters
 
 E_STAR = 1.151e11
 R = 0.575

@@ -10,13 +10,13 @@ and long-wavelength profiles.
 import numpy as np
 import pytest
 
+from railrough.components.config.scenario import load_parameters
 from railrough.components.contact import steady2d as sd
 from railrough.components.contact import wear as wear_module
 from railrough.components.contact.carter import carter
 from railrough.components.contact.elastic import elastic_from_params
 from railrough.components.contact.hertz import hertz_line
 from railrough.components.contact.wear import fourier_refine, passage_wear
-from railrough.components.parameters import load_parameters
 
 PARAMS = load_parameters()
 EL = elastic_from_params(PARAMS)
@@ -153,7 +153,7 @@ def test_no_finite_profile_makes_it_fail_where_carter_does():
 
 
 def _track_force(r):
-    from railrough.components.interaction import WheelTrackInteraction
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     return WheelTrackInteraction(PARAMS).solve(r).force
 
@@ -208,7 +208,7 @@ def test_the_fourier_refinement_passes_through_the_points_and_keeps_the_harmonic
 
 
 def test_steady2d_is_a_model_of_the_parameter_table_and_of_wear():
-    from railrough.components import parameter_table as table
+    from railrough.components.config import parameter_table as table
 
     assert "steady2d" in table.by_key("contact.model").choices
     assert wear_module.MODELS[0] == "steady2d"

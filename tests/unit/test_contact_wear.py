@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
+from railrough.components.config.scenario import load_parameters
 from railrough.components.contact.carter import carter
 from railrough.components.contact.elastic import elastic_from_params
 from railrough.components.contact.fastsim import fastsim
 from railrough.components.contact.hertz import hertz_ellipse, hertz_line
 from railrough.components.contact.wear import passage_wear, steady_contact
-from railrough.components.parameters import load_parameters
 
 PARAMS = load_parameters()
 N = PARAMS.numerics.grid_points

@@ -35,7 +35,7 @@ def test_every_exception_class_of_railrough_is_in_the_family():
 
 
 def test_the_family_keeps_the_standard_bases_callers_catch():
-    from railrough.components.parameters import ParameterError
+    from railrough.components.config.parameters import ParameterError
     from railrough.orchestrator.cosim.guards import RunError
     from railrough.orchestrator.cosim.slaves import SlaveError
 

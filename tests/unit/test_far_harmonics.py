@@ -1,9 +1,9 @@
-"""The far harmonics of an interval interpolated (components/far_harmonics.py) against node-by-node sums."""
+"""The far harmonics of an interval interpolated (components/track/far_harmonics.py) against node-by-node sums."""
 
 import numpy as np
 import pytest
 
-from railrough.components import far_harmonics as fh
+from railrough.components.track import far_harmonics as fh
 
 
 def test_the_lagrange_basis_reproduces_polynomials_below_its_degree():

@@ -1,11 +1,11 @@
-"""The rail on a finite set of supports, solved directly (components/lattice.py), against the Floquet
+"""The rail on a finite set of supports, solved directly (components/track/lattice.py), against the Floquet
 transfer-matrix receptances and against the free rail's Green's function by quadrature."""
 
 import numpy as np
 import pytest
 
-from railrough.components.lattice import free_rail_receptance, lattice_receptances
-from railrough.components.receptance import transfer_receptances
+from railrough.components.track.lattice import free_rail_receptance, lattice_receptances
+from railrough.components.track.receptance import transfer_receptances
 
 FREQUENCIES = np.array([50.0, 173.0, 268.0, 528.0, 1069.0, 1287.0, 2210.0, 2960.0])
 

@@ -10,11 +10,18 @@ modules loaded by name (``"railrough.fmus.registry:slave_class"``,
 engine loads no physics and the light commands no numpy.  The physics reads
 no environment variable and writes no file but through the operator cache
 its caller passes in.
+
+Inside ``components`` the subjects are packages on floors: ``data`` at the
+bottom, then ``config``, then ``roughness``, then ``track`` and ``contact``
+side by side, then ``vehicle`` and ``noise``; a package imports only those on
+lower floors, and no module imports itself back through others (counting the
+imports inside functions).
 """
 
 import ast
 import subprocess
 import sys
+import textwrap
 from pathlib import Path
 
 import pytest
@@ -38,9 +45,12 @@ LAYERS = {
     CLI: ("railrough.components", "railrough.fmus", "pythonfmu"),
 }
 
+#: The floor of each package of ``components`` (docs/architecture.md): a package imports only lower floors.
+FLOORS = {"data": 0, "config": 1, "roughness": 2, "track": 3, "contact": 3, "vehicle": 4, "noise": 4}
+
 #: Pure-Python data modules of the scenario check (no numpy, no physics).
-SCENARIO_CHECK = ("railrough.components.parameter_table", "railrough.components.parameters",
-                  "railrough.components.scenario")
+SCENARIO_CHECK = ("railrough.components.config.parameter_table", "railrough.components.config.parameters",
+                  "railrough.components.config.scenario")
 
 
 def _modules(folder: str) -> dict[str, Path]:
@@ -116,27 +126,27 @@ def test_no_module_crosses_its_layer(layer):
 
 
 @pytest.mark.parametrize("module,imported,crosses", [
-    ("railrough.components.track", "railrough.fmus.registry", True),
-    ("railrough.components.track", "railrough.orchestrator.cosim.master", True),
-    ("railrough.components.track", "pythonfmu", True),
-    ("railrough.components.track", "railrough.components.receptance", False),
+    ("railrough.components.track.model", "railrough.fmus.registry", True),
+    ("railrough.components.track.model", "railrough.orchestrator.cosim.master", True),
+    ("railrough.components.track.model", "pythonfmu", True),
+    ("railrough.components.track.model", "railrough.components.track.receptance", False),
     ("railrough.fmus.inprocess", "railrough.orchestrator.cosim.slaves", True),
     ("railrough.fmus.inprocess", "fmpy", True),
-    ("railrough.fmus.inprocess", "railrough.components.scenario", False),
+    ("railrough.fmus.inprocess", "railrough.components.config.scenario", False),
     ("railrough.fmus.inprocess", "pythonfmu.enums", False),
-    ("railrough.orchestrator.cosim.master", "railrough.components.scenario", True),
-    ("railrough.orchestrator.cosim.master", "railrough.components.parameter_table", True),
+    ("railrough.orchestrator.cosim.master", "railrough.components.config.scenario", True),
+    ("railrough.orchestrator.cosim.master", "railrough.components.config.parameter_table", True),
     ("railrough.orchestrator.cosim.master", "railrough.fmus.inprocess", True),
     ("railrough.orchestrator.cosim.master", "railrough.orchestrator.app.runner", True),
     ("railrough.orchestrator.cosim.master", "railrough.orchestrator.cli.main", True),
     ("railrough.orchestrator.cosim.master", "pythonfmu", True),
     ("railrough.orchestrator.cosim.master", "railrough.orchestrator.cosim.slaves", False),
     ("railrough.orchestrator.cosim.master", "fmpy.fmi2", False),
-    ("railrough.orchestrator.app.runner", "railrough.components.scenario", False),
+    ("railrough.orchestrator.app.runner", "railrough.components.config.scenario", False),
     ("railrough.orchestrator.app.runner", "railrough.fmus.inprocess", False),
     ("railrough.orchestrator.app.runner", "railrough.orchestrator.cosim.master", False),
     ("railrough.orchestrator.app.runner", "railrough.orchestrator.cli.main", True),
-    ("railrough.orchestrator.cli.commands.run", "railrough.components.scenario", True),
+    ("railrough.orchestrator.cli.commands.run", "railrough.components.config.scenario", True),
     ("railrough.orchestrator.cli.commands.run", "railrough.fmus.build", True),
     ("railrough.orchestrator.cli.commands.run", "railrough.orchestrator.app.runner", False),
     ("railrough.orchestrator.cli.commands.run", "railrough.orchestrator.cosim.slaves", False),
@@ -150,17 +160,128 @@ def test_the_scan_sees_relative_string_and_dynamic_imports(tmp_path):
     f = tmp_path / "m.py"
     f.write_text("import os\nfrom ...components import track\nfrom ...fmus.build import x\n"
                  "from ..app import runner\nfrom .slaves import Refs\n"
-                 "importlib.import_module('railrough.components.receptance')\n"
+                 "importlib.import_module('railrough.components.track.receptance')\n"
                  "CMD = ['-m', 'railrough.fmus.build']\nFACTORY = 'railrough.fmus.registry:slave_class'\n")
     module = "railrough.orchestrator.cosim.m"
     found = _imports(f, module)
     assert sorted(found) == [
-        "os", "railrough.components.receptance", "railrough.components.track", "railrough.fmus.build",
+        "os", "railrough.components.track", "railrough.components.track.receptance", "railrough.fmus.build",
         "railrough.fmus.build.x", "railrough.fmus.registry", "railrough.orchestrator.app.runner",
         "railrough.orchestrator.cosim.slaves.Refs"]
     assert sorted(crossings(module, found)) == [
-        "railrough.components.receptance", "railrough.components.track", "railrough.fmus.build",
+        "railrough.components.track", "railrough.components.track.receptance", "railrough.fmus.build",
         "railrough.fmus.build.x", "railrough.fmus.registry", "railrough.orchestrator.app.runner"]
+
+
+def _subject(module: str) -> str | None:
+    """The package of ``components`` that holds ``module`` (None: not in ``components``, or its top)."""
+    parts = module.split(".")
+    return parts[2] if len(parts) > 2 and parts[:2] == ["railrough", "components"] else None
+
+
+def _component_graph() -> dict[str, set[str]]:
+    """Module of ``components`` -> the modules of ``components`` it imports (a name ``P.N`` that is no module
+    stands for ``P``)."""
+    modules = _modules("components")
+    graph = {}
+    for module, path in modules.items():
+        targets = set()
+        for name in _imports(path, module):
+            while name and name not in modules:
+                name = name.rpartition(".")[0]
+            if name and name != module and _subject(name):
+                targets.add(name)
+        graph[module] = targets
+    return graph
+
+
+def test_every_module_of_the_physics_lives_in_a_package_of_its_subject():
+    modules = _modules("components")
+    assert set(FLOORS) == {_subject(m) for m in modules if _subject(m)}
+    assert [m for m in modules if _subject(m) is None] == ["railrough.components"]
+    for subject in FLOORS:
+        init = ROOT / "components" / subject / "__init__.py"
+        assert ast.get_docstring(ast.parse(init.read_text())), subject
+
+
+def test_the_physics_packages_import_only_lower_floors():
+    bad = {m: sorted(n for n in targets if _subject(n) != _subject(m) and FLOORS[_subject(n)] >= FLOORS[_subject(m)])
+           for m, targets in _component_graph().items() if _subject(m)}
+    assert {m: n for m, n in bad.items() if n} == {}
+
+
+def _cycle(graph: dict[str, set[str]]) -> list[str]:
+    """One import cycle of ``graph`` (empty if none), by depth-first search."""
+    state, stack = {}, []
+
+    def visit(node):
+        state[node] = "open"
+        stack.append(node)
+        for nxt in sorted(graph.get(node, ())):
+            if state.get(nxt) == "open":
+                return stack[stack.index(nxt):] + [nxt]
+            if nxt not in state:
+                found = visit(nxt)
+                if found:
+                    return found
+        state[node] = "done"
+        stack.pop()
+        return []
+
+    for node in sorted(graph):
+        if node not in state:
+            found = visit(node)
+            if found:
+                return found
+    return []
+
+
+def test_no_module_of_the_physics_imports_itself_back():
+    assert _cycle(_component_graph()) == []
+
+
+@pytest.mark.parametrize("graph,cycle", [
+    ({"a": {"b"}, "b": {"c"}, "c": {"a"}}, ["a", "b", "c", "a"]),
+    ({"a": {"b"}, "b": {"c"}, "c": set()}, []),
+    ({"a": {"b", "c"}, "b": {"c"}, "c": {"b"}}, ["b", "c", "b"]),
+])
+def test_the_cycle_search_finds_what_is_there(graph, cycle):
+    assert _cycle(graph) == cycle
+
+
+def floor_plan() -> str:
+    """The floors of ``components`` as docs/architecture.md draws them: per package (top floor first) its
+    modules and the packages it imports, read from the code (``python tests/unit/test_layers.py``)."""
+    graph, modules = _component_graph(), _modules("components")
+    rows = []
+    for subject in sorted(FLOORS, key=lambda s: (-FLOORS[s], s)):
+        names = sorted(m.split(".")[3] for m in modules if _subject(m) == subject and m.count(".") == 3)
+        names = names or sorted(f.name for f in (ROOT / "components" / subject).iterdir() if f.suffix in (".csv", ".toml"))
+        uses = sorted({_subject(n) for m, found in graph.items() if _subject(m) == subject for n in found} - {subject})
+        text = ", ".join(names) + (f"; imports {', '.join(uses)}" if uses else "; imports no other package")
+        lines = textwrap.wrap(text, 96)
+        rows.append(f"{FLOORS[subject]}  {subject + '/':11} {lines[0]}")
+        rows += [f"{'':15}{line}" for line in lines[1:]]
+    return "\n".join(rows) + "\n"
+
+
+def test_the_floor_plan_of_the_docs_is_the_code_s():
+    assert floor_plan() in (ROOT / "docs" / "architecture.md").read_text()
+
+
+def test_the_floor_rule_refuses_an_import_upwards(tmp_path, monkeypatch):
+    """A roughness module that imports the track, written to a copy of the tree, is refused by name."""
+    import shutil
+
+    copy = tmp_path / "components"
+    shutil.copytree(ROOT / "components", copy)
+    target = copy / "roughness" / "profile.py"
+    target.write_text(target.read_text() + "\nfrom ..track.model import TrackModel  # noqa\n")
+    monkeypatch.setattr(sys.modules[__name__], "ROOT", tmp_path)
+    graph = _component_graph()
+    assert "railrough.components.track.model" in graph["railrough.components.roughness.profile"]
+    with pytest.raises(AssertionError, match="railrough.components.roughness.profile"):
+        test_the_physics_packages_import_only_lower_floors()
 
 
 def _loaded_after(code: str) -> set[str]:
@@ -217,7 +338,7 @@ def _side_effects(path: Path) -> list[str]:
 def test_the_physics_reads_no_environment_and_writes_no_file():
     found = {m: sorted(_side_effects(p)) for m, p in _modules("components").items()}
     assert {m: f for m, f in found.items() if f} == {
-        "railrough.components.operator_cache": ["mkdir", "np.save", "open for writing", "os.replace"]}
+        "railrough.components.track.operator_cache": ["mkdir", "np.save", "open for writing", "os.replace"]}
 
 
 def test_the_side_effect_scan_sees_writes(tmp_path):
@@ -225,3 +346,7 @@ def test_the_side_effect_scan_sees_writes(tmp_path):
     f.write_text("import os\nx = os.environ['A']\nopen('f', 'w')\nopen(p, mode='ab')\nopen('r')\n"
                  "np.save(p, a)\npath.write_text('')\n")
     assert sorted(_side_effects(f)) == ["environ", "np.save", "open for writing", "open for writing", "write_text"]
+
+
+if __name__ == "__main__":
+    print(floor_plan(), end="")

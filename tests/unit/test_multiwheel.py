@@ -13,11 +13,11 @@ coefficients ``alpha`` (the interaction of Sheng et al., J. Sound Vib. 293
 import numpy as np
 import pytest
 
-from railrough.components.interaction import WheelTrackInteraction
-from railrough.components.moving_load import moving_receptance_matrices
-from railrough.components.parameters import load_parameters
-from railrough.components.receptance import rail_receptance
-from railrough.components.track import TrackModel
+from railrough.components.config.scenario import load_parameters
+from railrough.components.track.interaction import WheelTrackInteraction
+from railrough.components.track.model import TrackModel
+from railrough.components.track.moving_load import moving_receptance_matrices
+from railrough.components.track.receptance import rail_receptance
 
 #: 700 Hz: above the pad resonance the rail carries waves far enough for wheels 2.5-3.3 m apart to interact.
 OMEGA = 2 * np.pi * 700.0
@@ -61,10 +61,10 @@ def _forces_by_hand(params, model, offsets_m, speed):
 
     Wheel v runs at x = c t + a_v, a_v = -d_v (behind the first);
     ``alpha_{p-m}(m w_s; a_w -> a_v) = exp(2 pi i (p a_v - m a_w) / L) B_{a_v - a_w}[p, m]``
-    (:func:`railrough.components.moving_load.separation_blocks`); for p != 0
+    (:func:`railrough.components.track.moving_load.separation_blocks`); for p != 0
     ``F_{v,p} (1/k_H - 1/(M (p w_s)^2)) + sum_{w, m != 0} A F_{w,m} = -W sum_w A[v, w, p, 0]``.
     """
-    from railrough.components.moving_load import separation_blocks
+    from railrough.components.track.moving_load import separation_blocks
 
     L = model.spacing
     a = -np.asarray(offsets_m)

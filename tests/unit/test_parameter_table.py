@@ -12,8 +12,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from railrough.components import parameter_table as table
-from railrough.components.parameters import RECORDS, Parameters, load_parameters
+from railrough.components.config import parameter_table as table
+from railrough.components.config.parameters import RECORDS, Parameters
+from railrough.components.config.scenario import load_parameters
 
 ROOT = Path(__file__).parents[2]
 
@@ -123,7 +124,7 @@ def test_a_speed_inside_its_range_is_served_in_bounded_time(log_speed):
     import time
     import warnings
 
-    from railrough.components.interaction import WheelTrackInteraction
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     for speed in (1.0, 10.0 ** log_speed):  # the bound, and one drawn inside the range
         start = time.perf_counter()

@@ -7,7 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from railrough.components.parameters import ParameterError, default_document, load_parameters, validate
+from railrough.components.config.parameters import ParameterError, default_document, validate
+from railrough.components.config.scenario import load_parameters
 
 
 def test_scenario_overrides_and_is_frozen(tmp_path):
@@ -62,8 +63,8 @@ def test_bad_positive_quantities_never_pass(field, value):
 def test_the_run_settings_are_a_typed_record_of_the_table_with_paths_resolved_at_load(tmp_path):
     import dataclasses
 
-    from railrough.components import parameter_table as table
-    from railrough.components.parameters import RunSettings
+    from railrough.components.config import parameter_table as table
+    from railrough.components.config.parameters import RunSettings
 
     profile = tmp_path / "data" / "measured.csv"
     profile.parent.mkdir()
@@ -71,7 +72,7 @@ def test_the_run_settings_are_a_typed_record_of_the_table_with_paths_resolved_at
     scen = tmp_path / "s.toml"
     scen.write_text('[run]\npassages = 5e4\norder = ["store", "track", "contact", "vehicle"]\n'
                     '[run.initial]\nkind = "csv"\nfile = "data/measured.csv"\n')
-    from railrough.components.scenario import load_scenario
+    from railrough.components.config.scenario import load_scenario
 
     settings = load_scenario(scen).settings
     assert isinstance(settings, RunSettings) and settings.passages == 5e4 and settings.block == 1e4

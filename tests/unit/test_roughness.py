@@ -1,11 +1,12 @@
-"""Identities of the roughness state and its spectra (components/roughness.py)."""
+"""Identities of the roughness state and its spectra (components/roughness/profile.py)."""
 
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from railrough.components import roughness as rg
 
@@ -153,7 +154,7 @@ def test_nominal_wavelengths_lie_in_their_bands_and_name_the_iso_limit():
     inverse = 100.0 / rg.nominal_wavelength_cm(j)  # cycles per metre
     assert np.all((lo < inverse) & (inverse < hi))
     assert np.all(np.abs(10 * np.log10(inverse) - j) < 0.042)  # R10 numbers are within 1 % of 10^(k/10)
-    text = (Path(rg.__file__).parent / "data" / "iso3095_limit.csv").read_text()
+    text = (Path(rg.__file__).parent.parent / "data" / "iso3095_limit.csv").read_text()
     cm = [float(line.split(",")[0]) for line in text.splitlines()[3:] if line.strip()]
     assert cm[0] == 40.0 and len(cm) == 22
     jl, lam, _ = rg.iso3095_limit()

@@ -1,14 +1,14 @@
-"""The one declaration of every signal (railrough.components.signal_table) and what follows from it."""
+"""The one declaration of every signal (railrough.components.config.signal_table) and what follows from it."""
 
 import math
 
 import numpy as np
 import pytest
 
-from railrough.components import parameter_table as table
-from railrough.components import signal_table as signals
-from railrough.components import traffic
-from railrough.components.scenario import load_scenario
+from railrough.components.config import parameter_table as table
+from railrough.components.config import signal_table as signals
+from railrough.components.config.scenario import load_scenario
+from railrough.components.vehicle import traffic
 from railrough.fmus.registry import slave_class
 
 N, W = 48, 2
@@ -43,7 +43,7 @@ def test_each_fmu_has_the_signals_it_produces_and_consumes_with_their_units(mode
             assert var.causality.name == expected, n
             assert slave.units.get(n, "1") in (sig.unit, "") or sig.unit == "1", n
         if expected == "input":
-            assert all(variables[n].start == sig.default() for n in names), sig.name
+            assert all(variables[n].start == table.signal_start(sig) for n in names), sig.name
 
 
 def test_inputs_and_outputs_of_the_system_match_one_to_one():
@@ -89,10 +89,10 @@ def test_the_observed_roles_are_declared_from_the_table():
     ("wear", 1e-6, -2e-6), ("spin", -20.0, 20.5), ("force", 5e7, -5.1e7)])
 def test_an_input_is_checked_against_the_range_of_its_signal(name, inside, outside):
     sig = signals.by_name(name)
-    assert sig.check(inside, name) == []
-    assert sig.check(outside, name) == [f"input {name} = {outside!r} {sig.unit}: outside the allowed range "
-                                        f"{sig.range_text()}"]
-    assert sig.check(math.nan, name) == [f"input {name} = nan is not finite"]
+    assert table.check_signal(sig, inside, name) == []
+    assert table.check_signal(sig, outside, name) == [f"input {name} = {outside!r} {sig.unit}: outside the allowed range "
+                                        f"{table.signal_range_text(sig)}"]
+    assert table.check_signal(sig, math.nan, name) == [f"input {name} = nan is not finite"]
     slave = _slave(sig.consumers[0])
     arr = slave._arrays.get(name)
     if arr is None:
@@ -121,14 +121,15 @@ def test_no_zero_means_not_given():
 
 ADDED = '''
 import dataclasses, json, sys
-from railrough.components import signal_table as signals
+from railrough.components.config import signal_table as signals
 # A new quantity the vehicle supplies per block: the friction coefficient of each wheel, for the contact.
 signals.SIGNALS = signals.SIGNALS + (signals.Signal(
     "friction_coefficient", "1", "wheel", signals.VEHICLE, (signals.CONTACT,), "friction coefficient of wheel {w}",
     declaration="contact.friction_coefficient", result="friction_coefficient", observed_at=signals.CONTACT),)
 signals._BY_NAME["friction_coefficient"] = signals.SIGNALS[-1]
-from railrough.components import parameter_table as table, traffic
-from railrough.components.scenario import load_scenario
+from railrough.components.config import parameter_table as table
+from railrough.components.vehicle import traffic
+from railrough.components.config.scenario import load_scenario
 from railrough.fmus.registry import slave_class
 from railrough.orchestrator.app.scenario_system import connections
 from railrough.orchestrator.app.results import ROLES

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from railrough.components.moving_load import moving_receptance_matrices
-from railrough.components.parameters import load_parameters
-from railrough.components.receptance import rail_receptance
-from railrough.components.track import TrackModel
+from railrough.components.config.scenario import load_parameters
+from railrough.components.track.model import TrackModel
+from railrough.components.track.moving_load import moving_receptance_matrices
+from railrough.components.track.receptance import rail_receptance
 
 
 def _static_mean(model, n=128):

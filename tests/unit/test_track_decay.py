@@ -1,4 +1,4 @@
-"""Vertical track decay rate (components/decay.py): bands, EN 15461 Formula 1, Bloch waves, the modelled track."""
+"""Vertical track decay rate (components/track/decay.py): bands, EN 15461 Formula 1, Bloch waves, the modelled track."""
 
 import dataclasses
 import math
@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from railrough.components import decay
-from railrough.components.receptance import bloch_wavenumbers, transfer_receptances
+from railrough.components.track import decay
+from railrough.components.track.receptance import bloch_wavenumbers, transfer_receptances
 
 NOMINAL = [100, 125, 160, 200, 250, 315, 400, 500, 630, 800, 1000, 1250, 1600, 2000, 2500, 3150, 4000, 5000]
 

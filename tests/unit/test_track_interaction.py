@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 from scipy.signal import argrelextrema
 
-from railrough.components import moving_load_reference
-from railrough.components.interaction import LossOfContactWarning, WheelTrackInteraction
-from railrough.components.operator_cache import OperatorCache
-from railrough.components.parameters import load_parameters
+from railrough.components.config.scenario import load_parameters
+from railrough.components.track.interaction import LossOfContactWarning, WheelTrackInteraction
+from railrough.components.track.operator_cache import OperatorCache
+
+import moving_load_reference
 
 
 @pytest.fixture(scope="module")

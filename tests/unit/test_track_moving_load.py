@@ -3,11 +3,13 @@
 import numpy as np
 import pytest
 
-from railrough.components import moving_load, moving_load_reference
-from railrough.components.moving_load import alpha, build_rule, moving_receptance_matrices
-from railrough.components.parameters import load_parameters
-from railrough.components.receptance import rail_receptance
-from railrough.components.track import TrackModel
+from railrough.components.config.scenario import load_parameters
+from railrough.components.track import moving_load, quadrature
+from railrough.components.track.model import TrackModel
+from railrough.components.track.moving_load import alpha, build_rule, moving_receptance_matrices
+from railrough.components.track.receptance import rail_receptance
+
+import moving_load_reference
 
 OMEGA = 2 * np.pi * 300.0
 M = 6
@@ -176,11 +178,11 @@ def test_pole_subtraction_shortens_the_rules(model):
     fast = build_rule(model, 40.0, M, separations=seps)
     first = moving_load_reference.build_rule(model, 40.0, M)
     assert 2 * fast.member(0.0).sum() < len(first.nodes) / 4
-    core = (1 + moving_load._TAPER) * moving_load._cross_reach(model.spacing, M)
+    core = (1 + quadrature.TAPER) * quadrature.cross_reach(model.spacing, M)
     dk = 2 * np.pi / model.spacing
     for d in (2.5, 9.7):
         h = dk / 2.0 ** np.ceil(np.log2(dk * d / moving_load._MAX_PHASE))
-        assert fast.member(d).sum() < 1.2 * moving_load._GL_ORDER * np.ceil(core / h), d
+        assert fast.member(d).sum() < 1.2 * quadrature.GL_ORDER * np.ceil(core / h), d
     # Omega0 != 0, the whole line: poles on both sides of the breakpoint.
     line = build_rule(model, 40.0, 20, omega0=OMEGA)
     assert len(line.nodes) < len(moving_load_reference.build_rule(model, 40.0, 20, omega0=OMEGA).nodes) / 2.5

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scipy.signal import argrelextrema
 
-from railrough.components.receptance import (bloch_wavenumbers, rail_receptance, transfer_receptances,
-                                             wheel_receptance)
+from railrough.components.track.receptance import (bloch_wavenumbers, rail_receptance, transfer_receptances,
+                                                   wheel_receptance)
 
 
 @pytest.fixture(scope="module")

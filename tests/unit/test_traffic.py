@@ -1,8 +1,8 @@
-"""Vehicles over the passages: constant, timetable, traffic mix (railrough.components.traffic)."""
+"""Vehicles over the passages: constant, timetable, traffic mix (railrough.components.vehicle.traffic)."""
 
 import pytest
 
-from railrough.components.traffic import Timetable, TrafficMix, Vehicle, mix_from_entries
+from railrough.components.vehicle.traffic import Timetable, TrafficMix, Vehicle, mix_from_entries
 
 BASE = dict(speed_m_s=40.0, static_load_N=1e5, creepage_long=0.001, creepage_lat=0.0, spin=0.0)
 

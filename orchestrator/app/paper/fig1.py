@@ -1,7 +1,7 @@
 """Fig. 1 of Sheng et al. (2006): vertical receptances of rail, wheel and contact spring.
 
 The rail's point receptance above a sleeper and at mid-span (exact, by the
-Floquet transfer-matrix method of :func:`railrough.components.receptance.rail_receptance`),
+Floquet transfer-matrix method of :func:`railrough.components.track.receptance.rail_receptance`),
 the wheel mass ``1/(M w^2)`` and the contact spring ``1/k_H``.
 
 ``fig1.csv``: ``frequency_Hz, rail_above_sleeper_m_N, rail_midspan_m_N,
@@ -26,8 +26,8 @@ COLUMNS = ("frequency_Hz", "rail_above_sleeper_m_N", "rail_midspan_m_N", "wheel_
 
 def compute(params, n: int = 400) -> np.ndarray:
     """Return the table of ``COLUMNS`` as an array of shape (n, 5)."""
-    from railrough.components.receptance import contact_spring_receptance, rail_receptance, wheel_receptance
-    from railrough.components.track import TrackModel
+    from railrough.components.track.model import TrackModel
+    from railrough.components.track.receptance import contact_spring_receptance, rail_receptance, wheel_receptance
 
     model = TrackModel.from_parameters(params)
     f = np.geomspace(10.0, 3000.0, n)

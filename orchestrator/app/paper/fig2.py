@@ -1,7 +1,7 @@
 """Fig. 2 of Sheng et al. (2006): wheel/rail force on a smooth rail at 20, 40 and 80 m/s.
 
 One wheel on the periodically supported rail (Table 1), parametric excitation
-only, by the harmonic balance of :class:`railrough.components.interaction.WheelTrackInteraction`.
+only, by the harmonic balance of :class:`railrough.components.track.interaction.WheelTrackInteraction`.
 
 ``fig2a.csv``: ``speed_m_s, frequency_Hz, force_amplitude_N``, one row per
 harmonic ``n >= 1`` of the sleeper-passing frequency up to 3 kHz, with the
@@ -27,7 +27,7 @@ F_MAX_HZ = 3000.0
 
 def compute(params, speeds=SPEEDS_M_S):
     """Return ``{speed: InteractionResult}`` for a single wheel on a smooth rail."""
-    from railrough.components.interaction import WheelTrackInteraction
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     single = params.replace(**{"operation.wheel_offsets_m": [0.0]})
     return {c: WheelTrackInteraction(single, speed=c).solve(None) for c in speeds}

@@ -1,7 +1,7 @@
 """Fig. 4 of Sheng et al. (2006): FASTSIM wear-rate map and one-passage wear.
 
 The smooth-rail normal force of a single wheel at 40 m/s (the force of
-Fig. 2(b), from :class:`railrough.components.interaction.WheelTrackInteraction`) and
+Fig. 2(b), from :class:`railrough.components.track.interaction.WheelTrackInteraction`) and
 longitudinal creepage 0.001 only (the paper's case).
 
 ``fig4a.csv``: ``x_mm, y_mm, wear_rate_m_s`` — the FASTSIM local wear rate
@@ -26,7 +26,7 @@ DESCRIPTION = "FASTSIM local wear-rate map at the maximum force and one-passage 
 
 def smooth_rail_force(params):
     """Positions (N,) and normal force (W, N) of the wheels on the smooth rail."""
-    from railrough.components.interaction import WheelTrackInteraction
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     res = WheelTrackInteraction(params).solve(None)
     return np.asarray(res.x, dtype=float), np.atleast_2d(np.asarray(res.force, dtype=float))

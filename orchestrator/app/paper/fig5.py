@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .growth import grow
 from ..style import DOUBLE, pyplot, save_png
+from .growth import grow
 from .output import save_csv
 
 DESCRIPTION = "roughness growth from a smooth rail at 20 and 40 m/s, profile after every 10,000 passages"
@@ -23,7 +23,7 @@ SPEEDS = (20.0, 40.0)
 def make(out_dir: Path, params) -> list[Path]:
     plt = pyplot()
 
-    from railrough.components.interaction import WheelTrackInteraction
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     rows, runs = [], {}
     for c in SPEEDS:

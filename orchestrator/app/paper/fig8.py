@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .growth import PASSAGES, final_spectrum, grow
 from ..style import DOUBLE, pyplot, save_png
+from .growth import PASSAGES, final_spectrum, grow
 from .output import save_csv
 
 DESCRIPTION = "single wheel vs the four wheels of two bogies: spectra after 100,000 wheel passages"
@@ -42,8 +42,8 @@ def cross_receptance_ratio(params, frequency_Hz: float, distance_m: float) -> fl
 
     How strongly a wheel ``distance_m`` behind feels another's force at ``frequency_Hz``.
     """
-    from ....components.receptance import rail_receptance
-    from ....components.track import TrackModel
+    from ....components.track.model import TrackModel
+    from ....components.track.receptance import rail_receptance
 
     model = TrackModel.from_parameters(params)
     omega = np.array([2 * np.pi * frequency_Hz])

@@ -18,7 +18,8 @@ BLOCK = 10_000
 
 def scenario_text(settings: dict[str, Any]) -> str:
     """TOML of dotted keys, e.g. ``{"operation.speed_m_s": 20.0, "run.traffic.mix": [{"share": 1.0}]}``."""
-    from railrough.components.scenario import apply_dotted, toml_text
+    from railrough.components.config.parameters import apply_dotted
+    from railrough.components.config.scenario import toml_text
 
     return toml_text(apply_dotted({}, settings))
 
@@ -55,8 +56,8 @@ def final_spectrum(ds) -> tuple[np.ndarray, np.ndarray]:
 
 def pinned_pinned_Hz(params) -> float:
     """First pinned-pinned frequency: the mid-span receptance peak between 800 Hz and 1.4 kHz."""
-    from railrough.components.receptance import rail_receptance
-    from railrough.components.track import TrackModel
+    from railrough.components.track.model import TrackModel
+    from railrough.components.track.receptance import rail_receptance
 
     model = TrackModel.from_parameters(params)
     f = np.linspace(800.0, 1400.0, 1201)

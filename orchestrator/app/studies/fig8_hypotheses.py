@@ -29,10 +29,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _loop as loop
 from ..paper.fig8 import CLASS87_OFFSETS_M, K_MAX, SPEEDS, compare
 from ..paper.output import save_csv
 from ..style import DOUBLE, pyplot, save_png
+from . import _loop as loop
 
 DESCRIPTION = ("Fig. 8: the exact four-wheel model against the hypotheses that would give the paper's lower "
                "spectrum (wear in the first wheel's frame, roughness under the first wheel)")
@@ -43,7 +43,7 @@ BLOCKS = 10
 
 
 def _interaction(params, variant: str):
-    from railrough.components.interaction import WheelTrackInteraction
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     interaction = WheelTrackInteraction(params)
     if variant == "roughness under the first wheel":

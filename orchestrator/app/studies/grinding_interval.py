@@ -208,7 +208,8 @@ def analyse(ds, limits: dict[tuple[float, float], float] | None = None) -> dict[
 
 
 def _sweep_document(base: dict[str, Any], pads, speeds, initial) -> str:
-    from railrough.components.scenario import apply_dotted, toml_text
+    from railrough.components.config.parameters import apply_dotted
+    from railrough.components.config.scenario import toml_text
 
     document = {"base": apply_dotted({}, base),
                 "sweep": {"mode": "grid", "backend": "local", "plots": False,

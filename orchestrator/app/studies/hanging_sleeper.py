@@ -2,7 +2,7 @@
 
 Real sleepers lose their ballast (voids, hanging sleepers): the sleeper then hangs from the rail pad, its mass on
 the pad, nothing under it.  The study takes a cell of ``BAYS`` equal bays (Table 1's, 0.6 m;
-:class:`~railrough.components.cell.Cell`) whose first support is on Table 1's ballast (the single bay repeated),
+:class:`~railrough.components.config.cell.Cell`) whose first support is on Table 1's ballast (the single bay repeated),
 on ballast ten times softer (``VOIDED``), or hanging (ballast factor 0), and grows the roughness from a smooth
 rail: one wheel at 40 m/s, 100,000 passages in blocks of 10,000, Carter, wavelengths down to ``MIN_WAVELENGTH_M``
 (3 cm; about 11 s for each cell's moving loads, ``docs/track.md``).
@@ -22,10 +22,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _loop as loop
 from ..paper.output import save_csv
 from ..progress import phase
 from ..style import WIDE, pyplot, save_png, wavelength_axis
+from . import _loop as loop
 
 DESCRIPTION = ("one sleeper in ten on soft ballast or hanging: the contact force bay by bay and the roughness "
                "growth against the track on its ballast")
@@ -41,7 +41,7 @@ CASES = {"on ballast": 1.0, "voided": VOIDED, "hanging": 0.0}
 
 def cell_for(ballast: float, bays: int, spacing: float):
     """The cell of a case: equal bays, the first support on ``ballast`` times the track's ballast."""
-    from railrough.components.cell import Cell
+    from railrough.components.config.cell import Cell
 
     return Cell.uniform(bays, spacing) if ballast == 1.0 else Cell(
         (spacing,) * bays, (), (ballast,) + (1.0,) * (bays - 1))
@@ -53,9 +53,9 @@ def _per_bay(values: np.ndarray, bays: int) -> np.ndarray:
 
 def compute(out_dir: Path, params, bays: int = BAYS, min_wavelength_m: float = MIN_WAVELENGTH_M,
             passages: float = PASSAGES, blocks: int = BLOCKS) -> dict[str, Any]:
-    from railrough.components.interaction import WheelTrackInteraction
-    from railrough.components.operator_cache import OperatorCache
     from railrough.components.roughness import rms
+    from railrough.components.track.interaction import WheelTrackInteraction
+    from railrough.components.track.operator_cache import OperatorCache
 
     p = loop.one_wheel(params, SPEED_M_S, min_wavelength_m)
     cache = OperatorCache(Path(out_dir) / "hanging_sleeper_runs" / "operators")

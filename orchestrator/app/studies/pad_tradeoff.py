@@ -2,7 +2,7 @@
 
 For each pad stiffness (:data:`PADS`, 50 MN/m to 2 GN/m, Table 1's among them),
 at 40 m/s: the vertical track decay rate per band (EN 15461, reference at
-mid-span and above a sleeper; :mod:`railrough.components.decay`), and two
+mid-span and above a sleeper; :mod:`railrough.components.track.decay`), and two
 co-simulation runs of 10^6 passages in blocks of 2,500 (in-process slaves,
 the default contact on the profile, one wheel, Table 1 or the scenario
 given), one from a smooth rail and one from a random rail at the ISO 3095
@@ -79,8 +79,8 @@ def _run(work: Path, name: str, settings: dict[str, Any]):
 
 def decay_rates(params, pad: float, points_per_band: int):
     """EN 15461 decay rates of the track with the pad ``pad`` [N/m]."""
-    from railrough.components.decay import track_decay_rates
-    from railrough.components.track import TrackModel
+    from railrough.components.track.decay import track_decay_rates
+    from railrough.components.track.model import TrackModel
 
     return track_decay_rates(TrackModel.from_parameters(params.replace(**{"pad.stiffness_N_m": pad})),
                              points_per_band=points_per_band)

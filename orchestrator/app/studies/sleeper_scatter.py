@@ -2,7 +2,7 @@
 
 The paper's track repeats with one bay; real sleepers are a few per cent apart from their nominal spacing
 and pads age unequally.  The study grows the roughness from a smooth rail (Table 1, one wheel at 40 m/s,
-100,000 passages in blocks of 10,000, Carter) on cells of ``BAYS`` bays (:class:`~railrough.components.cell.
+100,000 passages in blocks of 10,000, Carter) on cells of ``BAYS`` bays (:class:`~railrough.components.config.cell.
 Cell`) whose spacing scatters by 0, 2, 5 and 10 % (pads equal), and whose pad stiffness scatters by 10, 20
 and 40 % (bays equal), three seeds each (``Cell.scattered``, a normal scatter, the cell as long as its bays at
 the nominal spacing).  Wavelengths down to ``MIN_WAVELENGTH_M`` (3 cm): the sleeper-passing wavelength and its
@@ -23,10 +23,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _loop as loop
 from ..paper.output import save_csv
 from ..progress import phase
 from ..style import WIDE, pyplot, save_png, wavelength_axis
+from . import _loop as loop
 
 DESCRIPTION = ("sleeper spacing scattered by 0-10 % and pad stiffness by 10-40 % on a 10-bay cell: the growth "
                "at the sleeper-passing wavelengths and near the pinned-pinned frequency")
@@ -45,7 +45,7 @@ REPORTED_CM = (100.0, 80.0, 63.0, 50.0, 40.0, 31.5, 25.0, 20.0, 4.0)
 
 def cell_for(kind: str, scatter: float, seed: int, spacing: float, bays: int = BAYS):
     """The cell of a case; None for no scatter (the single bay, repeated over the cell)."""
-    from railrough.components.cell import Cell
+    from railrough.components.config.cell import Cell
 
     if scatter == 0.0:
         return None
@@ -57,7 +57,7 @@ def cell_for(kind: str, scatter: float, seed: int, spacing: float, bays: int = B
 def grow_on(params, cell, cache, bays: int = BAYS, passages: float = PASSAGES, blocks: int = BLOCKS) -> np.ndarray:
     """The profile over the cell after the study's passages from a smooth rail (``cell`` None: the single
     bay's, repeated ``bays`` times, whose harmonics between the bay's are exactly 0)."""
-    from railrough.components.interaction import WheelTrackInteraction
+    from railrough.components.track.interaction import WheelTrackInteraction
 
     if cell is None:
         return np.tile(loop.grow(params, WheelTrackInteraction(params, cache=cache), passages, blocks), bays)
@@ -67,8 +67,8 @@ def grow_on(params, cell, cache, bays: int = BAYS, passages: float = PASSAGES, b
 def compute(out_dir: Path, params, spacing=SPACING_SCATTER,
             pads=PAD_SCATTER, seeds=SEEDS, bays: int = BAYS, min_wavelength_m: float = MIN_WAVELENGTH_M,
             passages: float = PASSAGES, blocks: int = BLOCKS) -> dict[str, Any]:
-    from railrough.components.operator_cache import OperatorCache
     from railrough.components.roughness import rms
+    from railrough.components.track.operator_cache import OperatorCache
 
     p = loop.one_wheel(params, SPEED_M_S, min_wavelength_m)
     cache = OperatorCache(Path(out_dir) / "sleeper_scatter_runs" / "operators")

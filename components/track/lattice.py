@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .track import TrackModel
+from .model import TrackModel
 
 __all__ = ["free_rail_receptance", "lattice_receptances"]
 

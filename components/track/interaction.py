@@ -34,9 +34,9 @@ from typing import Protocol
 import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 
+from ..config.parameters import Parameters
+from .model import TrackModel
 from .moving_load import moving_receptance_matrices
-from .parameters import Parameters
-from .track import TrackModel
 
 __all__ = [
     "receptance_system",
@@ -55,7 +55,7 @@ class OperatorStore(Protocol):
 
     The interaction reads and writes nothing itself: a caller that wants the
     matrices kept passes a store (e.g.
-    :class:`railrough.components.operator_cache.OperatorCache`).
+    :class:`railrough.components.track.operator_cache.OperatorCache`).
     """
 
     def get(self, key: str) -> np.ndarray | None: ...

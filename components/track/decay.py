@@ -5,12 +5,12 @@ from the excitation, in dB/m, per one-third-octave band.  ISO 3095:2013
 (6.2.6, Fig. 3) sets lower limits for a track on which pass-by noise of
 rolling stock is measured; EN 15461:2008+A1:2010 says how it is measured.
 Here it is computed for the modelled track (the periodically supported
-Timoshenko rail of :mod:`railrough.components.track`) in two ways.
+Timoshenko rail of :mod:`railrough.components.track.model`) in two ways.
 
 From the Bloch waves
     On the periodic track the free vibration is a sum of Bloch waves
     ``P(x) exp(i q x)`` (``P`` of period ``L``).  The two waves that decay in
-    ``+x`` have ``Im q > 0`` (:func:`railrough.components.receptance.bloch_wavenumbers`,
+    ``+x`` have ``Im q > 0`` (:func:`railrough.components.track.receptance.bloch_wavenumbers`,
     ``exp(i q L)`` the eigenvalues of the transfer matrix over one period);
     over whole periods a wave's amplitude falls by ``exp(-Im(q) L)``, so its
     decay rate is ``20 lg(e) Im q = 8.686 Im q`` dB/m, the same at every
@@ -46,7 +46,7 @@ By EN 15461 (:func:`en15461_decay_rate`)
     from 0 and the last symmetrically about itself (A.2,
     :func:`en15461_intervals`).  By reciprocity the load is put at the
     reference and the response read at the positions
-    (:func:`railrough.components.receptance.transfer_receptances`).  The band
+    (:func:`railrough.components.track.receptance.transfer_receptances`).  The band
     value of ``|A|^2`` is its mean over the band in linear frequency (the
     lines of an FFT analyser), here by the midpoint rule
     (:func:`band_frequencies`).  The standard puts the reference at mid-span;
@@ -89,10 +89,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..data import read_text
+from ..roughness import band_centre, band_edges
+from .model import TrackModel
 from .receptance import bloch_wavenumbers, transfer_receptances
-from .roughness import band_centre, band_edges
-from .track import TrackModel
-from .data import read_text
 
 __all__ = [
     "DB_PER_NEPER",
@@ -253,7 +253,7 @@ def bloch_decay_rates(model: TrackModel, omega) -> np.ndarray:
     """Decay rates [dB/m] of the two Bloch waves decaying in ``+x``, least attenuated first.
 
     ``8.686 Im q`` for the wavenumbers of
-    :func:`railrough.components.receptance.bloch_wavenumbers` (``exp(i q L)``
+    :func:`railrough.components.track.receptance.bloch_wavenumbers` (``exp(i q L)``
     the eigenvalues of the transfer matrix over one period, ``Im q > 0``).
 
     Returns

@@ -1,15 +1,5 @@
-"""Rail roughness state, spectra and initial profiles (Sheng et al. 2006, Sec. 4).
-
-The roughness ``r(x)`` is sampled on one sleeper bay ``0 <= x < L`` at ``N``
-equally spaced points ``x_i = i L / N`` and is periodic in ``L`` (the paper's
-assumption).  Heights are in metres; positive ``r`` is material above the mean
-rail surface.
-
-Growth
-    A block of ``h`` passages with a wear depth per passage ``w(x)`` changes the
-    profile to ``r - h w`` and the mean is then removed, as in the paper
-    ("the mean wear of the rail has been removed from these results",
-    Sec. 4.1): :func:`integrate_block`.
+"""Spectra, one-third-octave band levels and the ISO 3095 limit of a periodic roughness profile
+(Sheng et al. 2006, Figs. 6-8; EN 15610; ISO 3095).
 
 Spectra
     Harmonic ``n`` of the bay has the wavenumber ``k_n = 2 pi n / L`` (rad/m)
@@ -49,11 +39,6 @@ Missing levels
     sentinel value (``-inf`` would be one too); :attr:`BandLevels.harmonics`
     tells a band without harmonics from the others.
 
-Initial roughness
-    Smooth (zero), a profile from a CSV file (periodically interpolated onto the
-    grid), or a random profile whose band levels equal prescribed levels
-    exactly (seeded, reproducible): :func:`initial_roughness`.
-
 References
 ----------
 X. Sheng, D.J. Thompson, C.J.C. Jones, G. Xie, S.D. Iwnicki, P. Allen,
@@ -70,124 +55,22 @@ from __future__ import annotations
 import csv
 import functools
 import io
-import math
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Sequence
 
 import numpy as np
-from .data import read_text
-from .signal_table import MAX_HEIGHT_M as _MAX_HEIGHT_M
 
-__all__ = [
-    "R0_M",
-    "LEVEL_FLOOR_DB",
-    "Spectrum",
-    "BandLevels",
-    "RoughnessState",
-    "remove_mean",
-    "integrate_block",
-    "harmonic_spectrum",
-    "range_peak_to_valley",
-    "band_edges",
-    "band_centre",
-    "nominal_wavelength_cm",
-    "band_of_harmonics",
-    "band_levels",
-    "rms",
-    "iso3095_limit",
-    "iso3095_limit_for_bands",
-    "smooth_profile",
-    "profile_from_csv",
-    "random_profile",
-    "initial_roughness",
-    "grid",
-]
+from ..data import read_text
+from .profile import as_profile
+
+__all__ = ["R0_M", "LEVEL_FLOOR_DB", "Spectrum", "BandLevels", "harmonic_spectrum", "range_peak_to_valley",
+           "band_edges", "band_centre", "nominal_wavelength_cm", "band_of_harmonics", "band_levels",
+           "default_bands", "iso3095_limit", "iso3095_limit_for_bands"]
 
 #: Reference roughness of the level scale, 1 um (EN 15610).
 R0_M = 1.0e-6
 #: The R10 preferred numbers 1, 1.25, ... 8 (ISO 3) in hundredths: the mantissas of the nominal values.
 _R10_HUNDREDTHS = (100, 125, 160, 200, 250, 315, 400, 500, 630, 800)
-
-
-def grid(points: int, length_m: float) -> np.ndarray:
-    """The positions ``x_i = i L / N``, ``i = 0 .. N-1`` (m)."""
-    return np.arange(points) * (length_m / points)
-
-
-def _as_profile(roughness: Any, name: str = "roughness") -> np.ndarray:
-    r = np.asarray(roughness, dtype=float)
-    if r.ndim != 1 or r.size < 2:
-        raise ValueError(f"{name}: expected a 1-D array of at least 2 points, got shape {r.shape}")
-    bad = np.flatnonzero(~np.isfinite(r))
-    if bad.size:
-        i = int(bad[0])
-        raise ValueError(f"{name}[{i}] = {float(r[i])!r} is not finite")
-    return r
-
-
-def remove_mean(roughness: Any) -> np.ndarray:
-    """Return the profile minus its mean (a new array)."""
-    r = _as_profile(roughness)
-    return r - r.mean()
-
-
-def integrate_block(roughness: Any, wear: Any, passages: float, relaxation: Any = None) -> np.ndarray:
-    """Roughness after a block of ``passages`` passages with constant wear per passage.
-
-    ``r_new = r - h w``, then the mean is removed (paper, Sec. 4.1).  With ``relaxation``, the
-    part of the wear that is the contact's own response to each harmonic of the profile,
-    ``w_n = T_n r_n + ...``, is integrated implicitly (backward Euler on it, the rest explicit):
-
-        r_n' = (r_n - h (w_n - T_n r_n)) / (1 + h T_n).
-
-    A contact wears short wavelengths away in fewer passages than a block holds (``Re T_n > 0``,
-    docs/contact.md "Blocks and the contact's own damping"); explicit, such a harmonic would grow
-    once ``|1 - h T_n| > 1``.  Only harmonics with ``Re T_n > 0`` are treated so.
-
-    Parameters
-    ----------
-    roughness : (N,) array
-        Profile at the start of the block [m].
-    wear : (N,) array
-        Rail wear depth per passage [m]; positive removes material.
-    passages : float
-        Block size ``h`` (number of passages, >= 0).
-    relaxation : (N // 2,) complex array, optional
-        ``T_n`` for the harmonics ``n = 1 .. N // 2`` [1 per passage]: the wear per passage of the
-        contact's response to a unit harmonic ``n`` of the profile (``rfft`` convention).
-
-    Returns
-    -------
-    (N,) array
-        The new profile [m], zero mean.
-    """
-    r = _as_profile(roughness)
-    w = _as_profile(wear, "wear")
-    if w.shape != r.shape:
-        raise ValueError(f"wear has {w.size} points, roughness has {r.size}")
-    h = float(passages)
-    if not math.isfinite(h) or h < 0.0:
-        raise ValueError(f"passages = {passages!r}: must be finite and >= 0")
-    if relaxation is None:
-        new = r - h * w
-        return new - new.mean()
-    T = np.asarray(relaxation, dtype=complex)
-    if T.shape != (r.size // 2,):
-        raise ValueError(f"relaxation has {T.size} harmonics, the profile {r.size // 2}")
-    T = np.where(T.real > 0.0, T, 0.0)
-    if r.size % 2 == 0:
-        T[-1] = T[-1].real  # the Nyquist harmonic is real
-    rh, wh = np.fft.rfft(r), np.fft.rfft(w)
-    out = np.zeros_like(rh)
-    out[1:] = (rh[1:] - h * (wh[1:] - T * rh[1:])) / (1.0 + h * T)
-    return np.fft.irfft(out, n=r.size)
-
-
-def rms(roughness: Any) -> float:
-    """Root-mean-square of the profile about its mean [m]."""
-    r = _as_profile(roughness)
-    return float(np.sqrt(np.mean((r - r.mean()) ** 2)))
 
 
 @dataclass(frozen=True)
@@ -236,7 +119,7 @@ def _level(power_ratio: np.ndarray, floor_dB: float = -np.inf) -> np.ndarray:
 
 def harmonic_spectrum(roughness: Any, length_m: float) -> Spectrum:
     """Amplitude and level of every harmonic of the bay (see module notes)."""
-    r = _as_profile(roughness)
+    r = as_profile(roughness)
     npts = r.size
     c = np.fft.rfft(r) / npts
     n = np.arange(1, c.size)
@@ -503,158 +386,3 @@ def iso3095_limit_for_bands(bands: Sequence[int]) -> np.ndarray:
 
 # ------------------------------------------------------ initial profiles ----
 
-def smooth_profile(points: int) -> np.ndarray:
-    """A perfectly smooth rail: zeros."""
-    return np.zeros(int(points))
-
-
-#: Largest height a profile file may hold [m] (the signal table's bound of the roughness): measured rail
-#: roughness and corrugation are micrometres to tenths of a millimetre.
-MAX_HEIGHT_M = _MAX_HEIGHT_M
-
-
-def profile_from_csv(path: str | Path, points: int, length_m: float) -> np.ndarray:
-    """Read a profile and put it on the grid, mean removed.
-
-    The file holds either one column ``roughness_m`` with exactly ``points``
-    values (at ``x_i = i L / N``), or two columns ``x_m, roughness_m``
-    (any number of rows, positions inside ``[0, L)``), linearly interpolated
-    with period ``L``.  Lines starting with ``#`` are comments; a first row
-    that is not numeric is a header.  Heights lie within ``+-``
-    :data:`MAX_HEIGHT_M`.
-
-    Raises
-    ------
-    ValueError
-        Naming the file and the line or value (:func:`railrough.components.tables.read_profile`, the
-        check the scenario check makes too).
-    """
-    from .tables import read_profile
-
-    data = read_profile(path, points, length_m).data
-    if data.shape[1] == 1:
-        return remove_mean(data[:, 0])
-    x, r = data[:, 0], data[:, 1]
-    xg = grid(points, length_m)
-    out = np.interp(xg, x, r, period=length_m)
-    return remove_mean(out)
-
-
-def random_profile(
-    points: int,
-    length_m: float,
-    levels_dB: Mapping[int, float],
-    seed: int,
-) -> np.ndarray:
-    """A random periodic profile whose band levels equal ``levels_dB`` exactly.
-
-    Every harmonic ``1 <= n < N/2`` gets a uniformly random phase and a
-    Rayleigh-distributed amplitude; the amplitudes of each band are then
-    scaled so that the band's mean square equals ``r0^2 10^(L_j/10)``.  Bands
-    not in ``levels_dB`` get no energy.  The Nyquist harmonic is left at zero
-    (its phase is not free).
-
-    Parameters
-    ----------
-    points, length_m : grid
-    levels_dB : mapping of band index ``j`` to level (dB re 1 um)
-    seed : int
-        Seed of :func:`numpy.random.default_rng`; equal seeds give equal profiles.
-
-    Raises
-    ------
-    ValueError
-        If a prescribed band contains no harmonic ``1 <= n < N/2`` of the grid.
-    """
-    rng = np.random.default_rng(int(seed))
-    nmax = (points - 1) // 2
-    n = np.arange(1, nmax + 1)
-    phase = rng.uniform(0.0, 2.0 * np.pi, n.size)
-    amp = rng.rayleigh(1.0, n.size)
-    jn = band_of_harmonics(n, length_m)
-    scaled = np.zeros(n.size)
-    for j, level in levels_dB.items():
-        sel = jn == int(j)
-        if not np.any(sel):
-            raise ValueError(
-                f"band {j} (centre {band_centre(j):.4g} 1/m) contains no harmonic of a "
-                f"{points}-point grid over {length_m} m"
-            )
-        target = R0_M**2 * 10.0 ** (float(level) / 10.0)
-        current = 0.5 * np.sum(amp[sel] ** 2)
-        scaled[sel] = amp[sel] * math.sqrt(target / current)
-    c = np.zeros(points // 2 + 1, dtype=complex)
-    c[1 : nmax + 1] = 0.5 * scaled * np.exp(1j * phase) * points
-    return np.fft.irfft(c, n=points)
-
-
-def initial_roughness(
-    kind: str,
-    points: int,
-    length_m: float,
-    *,
-    file: str | Path | None = None,
-    seed: int = 0,
-    levels_dB: Mapping[int, float] | None = None,
-    level_offset_dB: float = 0.0,
-) -> np.ndarray:
-    """Initial profile by kind: ``"smooth"``, ``"csv"`` (``file``) or ``"random"``.
-
-    For ``"random"`` the band levels default to the ISO 3095 limit
-    (for the bands the grid resolves below the Nyquist harmonic);
-    ``level_offset_dB`` is added to every prescribed band level.
-    """
-    if kind == "smooth":
-        return smooth_profile(points)
-    if kind == "csv":
-        if not file:
-            raise ValueError("initial roughness 'csv' needs a file")
-        return profile_from_csv(file, points, length_m)
-    if kind == "random":
-        if levels_dB is None:
-            jl, _, lev = iso3095_limit()
-            nmax = (points - 1) // 2
-            have = set(band_of_harmonics(np.arange(1, nmax + 1), length_m).tolist())
-            levels_dB = {int(j): float(v) for j, v in zip(jl, lev) if int(j) in have}
-        shifted = {int(j): float(v) + float(level_offset_dB) for j, v in levels_dB.items()}
-        return random_profile(points, length_m, shifted, seed)
-    raise ValueError(f"initial roughness kind {kind!r}: must be one of smooth, csv, random")
-
-
-# ----------------------------------------------------------- the state ----
-
-class RoughnessState:
-    """The evolving profile and the passages so far (the store's state).
-
-    Parameters
-    ----------
-    profile : (N,) array
-        Initial profile [m]; its mean is removed.
-    length_m : float
-        Sleeper bay ``L``.
-    passages : float
-        Passages already made (0 for a new rail).
-    """
-
-    def __init__(self, profile: Any, length_m: float, passages: float = 0.0):
-        self.profile = remove_mean(profile)
-        self.length_m = float(length_m)
-        self.passages = float(passages)
-
-    def advance(self, wear: Any, passages: float, relaxation: Any = None) -> np.ndarray:
-        """Apply a block of ``passages`` passages with wear per passage ``wear`` (:func:`integrate_block`)."""
-        self.profile = integrate_block(self.profile, wear, passages, relaxation)
-        self.passages += float(passages)
-        return self.profile
-
-    def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready copy of the state (floats round-trip exactly)."""
-        return {"profile": self.profile.tolist(), "length_m": self.length_m, "passages": self.passages}
-
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "RoughnessState":
-        state = cls.__new__(cls)
-        state.profile = _as_profile(data["profile"], "profile").copy()
-        state.length_m = float(data["length_m"])
-        state.passages = float(data["passages"])
-        return state

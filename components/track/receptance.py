@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import expm
 
-from .track import TrackModel
+from .model import TrackModel
 
 __all__ = [
     "rail_receptance",

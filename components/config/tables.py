@@ -9,10 +9,10 @@ starting with ``#`` are comments; a first line that is not numeric is a
 header.
 
 The checks of a file's content are here, once: the scenario check
-(:func:`railrough.components.scenario.load_scenario`, so ``railrough
+(:func:`railrough.components.config.scenario.load_scenario`, so ``railrough
 validate`` and every command before any work) and the FMUs that read the
 files (:func:`railrough.components.roughness.profile_from_csv`,
-:meth:`railrough.components.traffic.Timetable.from_csv`) call the same
+:meth:`railrough.components.vehicle.traffic.Timetable.from_csv`) call the same
 readers.  Pure Python (no numpy): the scenario check of the light commands
 reads the files too.
 """
@@ -24,8 +24,7 @@ import io
 import math
 from pathlib import Path
 
-from ..errors import RailroughError
-
+from ...errors import RailroughError
 from . import parameter_table as table
 from . import signal_table as signals
 
@@ -132,7 +131,7 @@ def read_profile(path: str | Path, points: int, length_m: float) -> NumericTable
     One column (``roughness_m``, exactly ``points`` heights at ``x_i = i L / N``)
     or two (``x_m, roughness_m``: positions increasing strictly inside
     ``[0, L)``); every height within ``+-`` the roughness bound of the signal
-    table (:data:`~railrough.components.signal_table.MAX_HEIGHT_M`).
+    table (:data:`~railrough.components.config.signal_table.MAX_HEIGHT_M`).
 
     Raises
     ------

@@ -1,4 +1,4 @@
-"""Reference method for the moving-load matrices: the first implementation, kept for comparison.
+"""Reference method for the moving-load matrices: railrough's first implementation, kept to check the fast one.
 
 The same integrals as :mod:`.moving_load` (Sheng, Jones, Thompson, J. Sound
 Vib. 282 (2005); Sheng, Thompson, Jones et al., J. Sound Vib. 293 (2006)
@@ -11,8 +11,10 @@ complex-symmetric rank update ``zsyrk`` per separation.
 
 It is slower (about 5 s for one wheel with 120 harmonics, 100 s for four
 wheels) and, for a given ``tol``, more accurate than needed.  Tests compare
-the fast method against it at a tight tolerance, and ``benchmarks/track.py``
-measures both in the same run.  Nothing in the simulation calls it.
+the fast method (:mod:`railrough.components.track.moving_load`) against it at a tight
+tolerance, and ``benchmarks/track.py`` measures both in the same run.  Nothing in
+railrough imports it; it uses railrough's panels
+(:mod:`railrough.components.track.quadrature`).
 
 A load ``P exp(i Omega t)`` moving at speed ``c`` at ``x = c t + a`` gives, at
 the moving point ``x = c t + b``, the displacement
@@ -46,66 +48,18 @@ the two tails mapped onto finite intervals.
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg.blas import zsyrk
 
-from .track import TrackModel
+from railrough.components.track.model import TrackModel
+from railrough.components.track.quadrature import (GL_ORDER, WavenumberRule, bisect_panels, cross_reach, harmonic_range,
+                                                   initial_panels, map_panels, separation_weight)
 
 __all__ = ["WavenumberRule", "build_rule", "separation_blocks", "moving_receptance_matrices", "alpha"]
 
-_GL_ORDER = 8
-_MAX_PANELS = 400_000  # refinement stops (converged=False) rather than exhaust memory
-# Cross-wheel integrands (separation d != 0) oscillate as exp(i g' d) and decay
-# only as 1/(kGA g'^2) (shear); they are integrated up to the wavenumber of
-# harmonic _CROSS_HARMONICS (at least) and tapered to zero over a further quarter.  The truncation error is
-# about 1/(kGA reach^2 d): ~1e-6 of the point receptance for Table 1.
-_CROSS_HARMONICS = 120
+# The cross-wheel proxies of the bisection: every _CROSS_STRIDE-th harmonic.
 _CROSS_STRIDE = 6
-
-
-def _cross_reach(L: float, harmonics: int) -> float:
-    return 2 * np.pi / L * (max(harmonics, _CROSS_HARMONICS) + 4)
-
-
-_TAPER = 0.25
-
-
-def _taper(gp: np.ndarray, reach: float) -> np.ndarray:
-    """1 for |g'| <= reach, a cos^2 ramp to 0 at (1 + _TAPER) reach, 0 beyond."""
-    t = np.clip((np.abs(gp) - reach) / (_TAPER * reach), 0.0, 1.0)
-    return np.where(t < 1.0, np.cos(0.5 * np.pi * t) ** 2, 0.0)
-
-
-def _separation_weight(gp: np.ndarray, d: float, L: float, harmonics: int) -> np.ndarray:
-    """``exp(i g' d)``, tapered beyond the cross-wheel reach when ``d != 0``."""
-    ph = np.exp(1j * gp * d)
-    return ph * _taper(gp, _cross_reach(L, harmonics)) if d else ph
-
-
-@dataclass(frozen=True)
-class WavenumberRule:
-    """Quadrature nodes and weights in the shifted wavenumber ``g'`` [rad/m].
-
-    Attributes
-    ----------
-    nodes, weights : ndarray
-        ``int f(g') dg' ~= sum weights * f(nodes)``.
-    panels : int
-        Number of accepted panels.
-    converged : bool
-        False if the bisection stopped at its depth limit somewhere.
-    """
-
-    nodes: np.ndarray
-    weights: np.ndarray
-    panels: int
-    converged: bool
-
-
-def _harmonic_range(harmonics: int) -> np.ndarray:
-    return np.arange(-harmonics, harmonics + 1)
 
 
 def _factors(model: TrackModel, gp: np.ndarray, omega0: float, speed: float, m: np.ndarray):
@@ -154,143 +108,13 @@ def _proxy(model, gp, omega0, speed, m, separations):
     cols = []
     sub = slice(i0 % _CROSS_STRIDE, None, _CROSS_STRIDE)
     for d in separations:
-        ph = _separation_weight(gp, d, L, (len(m) - 1) // 2)[:, None]
+        ph = separation_weight(gp, d, cross_reach(L, (len(m) - 1) // 2))[:, None]
         if d:
             # The sharp features come from W, common to all m: a subset of m suffices.
             cols += [ph * diag[:, sub], ph * off[:, sub]]
         else:
             cols += [diag, off]
     return np.concatenate(cols + [diag], axis=1)
-
-
-def _map(lo, hi, kind, x, w, tail):
-    """Nodes and weights of Gauss-Legendre on panels, with tail mappings.
-
-    ``kind`` 0: identity on [lo, hi]; +1/-1: ``g' = +-tail/u`` for u in [lo, hi].
-    """
-    half = 0.5 * (hi - lo)
-    mid = 0.5 * (hi + lo)
-    t = mid[:, None] + half[:, None] * x[None, :]
-    wt = half[:, None] * w[None, :]
-    sgn = kind[:, None].astype(float)
-    mapped = sgn != 0
-    safe = np.where(mapped, t, 1.0)
-    g = np.where(mapped, sgn * tail / safe, t)
-    jac = np.where(mapped, tail / safe**2, 1.0)
-    return g, wt * jac
-
-
-def _initial_panels(L, harmonics, g0, separations, reach=None, per_harmonic=4):
-    """Panels of width ``2 pi / (per_harmonic L)`` over the harmonics' core (and ``(1 + _TAPER) reach`` for the
-    cross-wheel integrands, ``reach`` by default :func:`_cross_reach`), a breakpoint at ``g0``, and the two
-    mapped tails."""
-    dk = 2 * np.pi / L
-    core = dk * (harmonics + 4)
-    h0 = dk / per_harmonic
-    dmax = max(abs(d) for d in separations)
-    if dmax:
-        h0 = min(h0, 2 * np.pi / dmax)
-        core = max(core, (1 + _TAPER) * (_cross_reach(L, harmonics) if reach is None else reach))
-    edges = list(np.linspace(-core, core, int(np.ceil(2 * core / h0)) + 1))
-    if abs(g0) < core:
-        # The breakpoint replaces any grid edge it (nearly) coincides with.
-        edges = [e for e in edges if abs(e - g0) > 1e-6 * h0] + [g0]
-    else:
-        x, reach = core, 2 * abs(g0)
-        while x < reach:
-            x = min(2 * x, reach)
-            edges.append(np.sign(g0) * x)
-        edges.append(g0)
-    edges = np.unique(np.array(edges))
-    lo, hi, kind = list(edges[:-1]), list(edges[1:]), [0] * (len(edges) - 1)
-    for side in (1, -1):
-        u = 1.0
-        while u > 1e-6:
-            lo.append(u / 4)
-            hi.append(u)
-            kind.append(side)
-            u /= 4
-    tails = np.array([0.0, edges[-1], -edges[0]])  # indexed by kind (-1 -> last)
-    return np.array(lo), np.array(hi), np.array(kind), tails
-
-
-#: Bytes of the temporaries of one pass of :func:`bisect_panels` over a level's panels.
-_BISECT_BYTES = 64 * 2**20
-
-
-def bisect_panels(integrate, lo, hi, kind, ncheck: int, cross: np.ndarray, tol: float, max_depth: int,
-                  floor: float = 0.0, ncols: int | None = None):
-    """Bisect panels until each agrees with its two halves (the adaptive rule of :func:`build_rule`).
-
-    ``integrate(lo, hi, kind)`` gives each panel's integrals of the ``ncheck`` proxy entries followed by the
-    point receptance's diagonal, (panels, ncols); or, where a panel holds only some of the ``ncols``
-    entries (the others vanish there), a pair ``(values, columns)`` of shape (panels, width): the integrals
-    and the entries they belong to, ``ncols`` in an unused slot.  A panel's halves hold its entries.  A
-    panel is kept when every proxy's change is within ``tol`` times its L1 scale; a cross-wheel proxy
-    (``cross``) is held to at least ``1e-3`` of the point receptance's largest L1 scale, every proxy to at
-    least ``floor`` of it.  Returns the kept panels ``lo, hi, kind`` and whether every one converged
-    (False: the depth or panel limit was reached somewhere).
-    """
-    whole, cols = _integrals(integrate(lo, hi, kind))
-    ncols = whole.shape[1] if cols is None else ncols
-    accepted = []
-    l1_accepted = np.zeros(ncols)
-    converged = True
-    rows = max(1, _BISECT_BYTES // (16 * max(whole.shape[1], 1)))  # the panels of one pass over temporaries
-    for depth in range(max_depth + 1):
-        mid = 0.5 * (lo + hi)
-        left, _ = _integrals(integrate(lo, mid, kind))
-        right, _ = _integrals(integrate(mid, hi, kind))
-        # The change of each panel's proxies and the halves' L1, a few panels at a time: the level's
-        # integrals (whole, left, right) are the only arrays of its size.
-        err = np.empty((len(lo), whole.shape[1] if cols is not None else ncheck))
-        l1 = np.zeros(ncols)
-        for i in range(0, len(lo), rows):
-            sl = slice(i, i + rows)
-            if cols is None:
-                err[sl] = np.abs((left[sl, :ncheck] + right[sl, :ncheck]) - whole[sl, :ncheck])
-            else:
-                err[sl] = np.abs((left[sl] + right[sl]) - whole[sl])
-            l1 += _column_sums(np.abs(left[sl]) + np.abs(right[sl]), None if cols is None else cols[sl], ncols)
-        whole = None  # freed before the next level's is made
-        l1 += l1_accepted
-        scale = np.maximum(l1[:ncheck], floor * l1[ncheck:].max())
-        scale[cross] = np.maximum(scale[cross], 1e-3 * l1[ncheck:].max())
-        bound = tol * np.maximum(scale, 1e-300)
-        if cols is None:
-            ok = (err <= bound[None, :]).all(axis=1)
-        else:  # the point receptance's diagonal and unused slots are not checked
-            ok = (err <= np.concatenate([bound, np.full(ncols + 1 - ncheck, np.inf)])[cols]).all(axis=1)
-        del err
-        if depth == max_depth or len(lo) + np.count_nonzero(~ok) > _MAX_PANELS:
-            converged = bool(ok.all())
-            ok[:] = True
-        accepted += [(lo[ok], mid[ok], kind[ok]), (mid[ok], hi[ok], kind[ok])]
-        l1_accepted += _column_sums(np.abs(left[ok]) + np.abs(right[ok]), None if cols is None else cols[ok], ncols)
-        bad = ~ok
-        if not bad.any():
-            break
-        lo = np.concatenate([lo[bad], mid[bad]])
-        hi = np.concatenate([mid[bad], hi[bad]])
-        kind = np.concatenate([kind[bad], kind[bad]])
-        whole = np.concatenate([left[bad], right[bad]])
-        if cols is not None:
-            cols = np.concatenate([cols[bad], cols[bad]])
-        del left, right
-    lo, hi, kind = (np.concatenate([a[i] for a in accepted]) for i in range(3))
-    return lo, hi, kind, converged
-
-
-def _integrals(result):
-    """``(values, columns)`` of an ``integrate`` result, ``columns`` None where dense (:func:`bisect_panels`)."""
-    return result if isinstance(result, tuple) else (result, None)
-
-
-def _column_sums(values: np.ndarray, cols: np.ndarray | None, ncols: int) -> np.ndarray:
-    """Each entry's sum over the panels of ``values`` (panels, width), their columns ``cols`` or dense."""
-    if cols is None:
-        return values.sum(axis=0)
-    return np.bincount(cols.ravel(), weights=values.ravel(), minlength=ncols + 1)[:ncols]
 
 
 def build_rule(
@@ -329,9 +153,9 @@ def build_rule(
     if not speed > 0:
         raise ValueError(f"speed = {speed!r}: must be > 0 m/s")
     seps = tuple(sorted(set(float(d) for d in separations) | {0.0}, key=abs))
-    m = _harmonic_range(harmonics)
-    lo, hi, kind, tails = _initial_panels(model.spacing, harmonics, omega0 / speed, seps)
-    x, w = np.polynomial.legendre.leggauss(_GL_ORDER)
+    m = harmonic_range(harmonics)
+    lo, hi, kind, tails = initial_panels(model.spacing, harmonics, omega0 / speed, seps)
+    x, w = np.polynomial.legendre.leggauss(GL_ORDER)
     i0 = harmonics
     n_sub = len(range(i0 % _CROSS_STRIDE, len(m), _CROSS_STRIDE))
     n_off = len(range(i0 % _CROSS_STRIDE, len(m) - 1, _CROSS_STRIDE))
@@ -343,13 +167,13 @@ def build_rule(
         out = []
         for i in range(0, len(lo_), panels):
             sl = slice(i, i + panels)
-            g, wt = _map(lo_[sl], hi_[sl], kind_[sl], x, w, tails[kind_[sl]][:, None])
+            g, wt = map_panels(lo_[sl], hi_[sl], kind_[sl], x, w, tails[kind_[sl]][:, None])
             vals = _proxy(model, g.ravel(), omega0, speed, m, seps)
             out.append(np.einsum("pk,pkc->pc", wt, vals.reshape(g.shape + (-1,))))
         return np.concatenate(out) if out else np.zeros((0, ncheck + len(m)), dtype=complex)
 
     lo, hi, kind, converged = bisect_panels(integrate, lo, hi, kind, ncheck, cross, tol, max_depth)
-    g, wt = _map(lo, hi, kind, x, w, tails[kind][:, None])
+    g, wt = map_panels(lo, hi, kind, x, w, tails[kind][:, None])
     order = np.argsort(g.ravel())
     return WavenumberRule(g.ravel()[order], wt.ravel()[order], len(lo), converged)
 
@@ -379,7 +203,7 @@ def separation_blocks(
             warnings.warn(f"wavenumber quadrature did not reach tol = {tol:g} "
                           f"(speed {speed:g} m/s, {harmonics} harmonics)", RuntimeWarning,
                           stacklevel=2)
-    m = _harmonic_range(harmonics)
+    m = harmonic_range(harmonics)
     nh = len(m)
     L = model.spacing
     sym = {d: np.zeros((nh, nh), dtype=complex, order="F") for d in seps}
@@ -389,7 +213,7 @@ def separation_blocks(
         gp = rule.nodes[i:i + chunk]
         _, dinv, wfac, reg0 = _factors(model, gp, omega0, speed, m)
         for d in seps:
-            h = rule.weights[i:i + chunk] * _separation_weight(gp, d, L, harmonics)
+            h = rule.weights[i:i + chunk] * separation_weight(gp, d, cross_reach(L, harmonics))
             # sum_k c_k dinv_kp dinv_km is complex-symmetric in (p, m): one rank-K update.
             b = np.asfortranarray(np.sqrt(h * wfac)[:, None] * dinv)
             sym[d] = zsyrk(1.0, b, beta=1.0, c=sym[d], trans=1, overwrite_c=1)
@@ -440,7 +264,7 @@ def moving_receptance_matrices(
         rank update per distinct separation ``a_v - a_w``.
     """
     a = np.asarray(offsets, dtype=float)
-    m = _harmonic_range(harmonics)
+    m = harmonic_range(harmonics)
     L = model.spacing
     nw = len(a)
     sep = np.round(a[:, None] - a[None, :], 12)
@@ -465,6 +289,6 @@ def alpha(model: TrackModel, speed: float, omega: float, a: float = 0.0, b: floa
         ``alpha_n`` [m/N], index ``n + M``.
     """
     blocks, _ = separation_blocks(model, speed, harmonics, (b - a,), omega, tol=tol)
-    n = _harmonic_range(harmonics)
+    n = harmonic_range(harmonics)
     # Column m = 0 (Omega0 itself), rows p = n.
     return np.exp(2j * np.pi * n * b / model.spacing) * blocks[float(b - a)][:, harmonics]

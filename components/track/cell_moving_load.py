@@ -18,7 +18,7 @@ deflections ``exp(i g x_j) v_j`` with
                 - 1/(2 pi Lc) int exp(i g' d) sum_jj' (e_pj^* / D_p) W_jj'(g') (e_mj / D_m) dg',
 
 ``e_mj = exp(2 pi i m x_j / Lc)``, ``W = K (I + Gamma K)^{-1}``: a rank-``n`` product per node where one
-support has rank one (:mod:`.moving_load_reference`, to which a cell of one bay reduces).  ``Gamma`` is
+support has rank one (:mod:`.moving_load`, to which a cell of one bay reduces).  ``Gamma`` is
 summed in closed form from the free rail's partial fractions (``1/D = sum_b A_b / (g^2 - beta_b^2)``),
 as two geometric series:
 
@@ -30,9 +30,9 @@ number of bays.  It is computed without its ``q = 0`` term, ``R = Gamma - 1 1^T 
 series' first term taken out analytically (:func:`bloch_support_remainder`), and ``W`` and the
 ``p = m = 0`` entry follow from ``R`` by Sherman-Morrison: that entry is integrated in its regularised
 form ``1 / (2 pi (D_0 + t / Lc))``, ``t = 1^T K (I + R K)^{-1} 1``, in which the singularities of the two
-terms at ``D_0 -> 0`` cancel (:mod:`.moving_load_reference` does the same for one support).
+terms at ``D_0 -> 0`` cancel (:mod:`.moving_load` does the same for one support).
 
-Quadrature as in :mod:`.moving_load_reference`: adaptive Gauss-Legendre panels (initially one harmonic
+Quadrature by :mod:`.quadrature`: adaptive Gauss-Legendre panels (initially one harmonic
 spacing ``2 pi / Lc`` wide), a breakpoint where the Doppler frequency changes sign, the tails mapped,
 cross-wheel integrands tapered beyond a reach.  The bisection checks the diagonal and first off-diagonal
 entries of every third harmonic (every second on 4-5 bays, each one on 1-3): the sharp features are those
@@ -49,26 +49,21 @@ of their values at ``(g', w)``, so the integrand of entry ``(p, m)`` at ``-g'`` 
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
-from dataclasses import dataclass
-
+from ..config.cell import Cell
 from . import far_harmonics
-from .cell import Cell
-from .moving_load import WavenumberRule, inverse_stiffness
-from .moving_load_reference import _initial_panels, _map, _taper, bisect_panels
-from .track import TrackModel
+from .model import TrackModel
+from .moving_load import inverse_stiffness
+from .quadrature import (GL_ORDER, WavenumberRule, bisect_panels, cross_reach, harmonic_range, initial_panels,
+                         map_panels, separation_weight)
 
 __all__ = ["bloch_support_matrix", "bloch_support_remainder", "build_rule", "separation_blocks", "system_blocks",
            "moving_receptance_matrices", "matrices_and_rule", "alpha"]
 
-_GL_ORDER = 8
-# Cross-wheel integrands are integrated up to the wavenumber of bay harmonic _CROSS_HARMONICS and tapered
-# over a further _TAPER of it (the reach of :mod:`.moving_load_reference` for a cell of equal bays).
-_CROSS_HARMONICS = 120
-_TAPER = 0.25
 # The smallest scale an entry is held to, relative to the point receptance's largest (build_rule).
 _FLOOR = 1e-4
 # The rule checks every (bays // _STRIDE_BAYS)-th harmonic of the cell, at most every _STRIDE-th (_checked).
@@ -81,17 +76,8 @@ _PANELS_PER_HARMONIC = 1
 
 
 def _cross_reach(cell: Cell, harmonics: int) -> float:
-    n = cell.bays
-    return 2 * np.pi / cell.length * (max(harmonics, _CROSS_HARMONICS * n) + 4 * n)
-
-
-def _separation_weight(gp: np.ndarray, d: float, cell: Cell, harmonics: int) -> np.ndarray:
-    ph = np.exp(1j * gp * d)
-    return ph * _taper(gp, _cross_reach(cell, harmonics)) if d else ph
-
-
-def _harmonic_range(harmonics: int) -> np.ndarray:
-    return np.arange(-harmonics, harmonics + 1)
+    """The cross-wheel reach of a cell (:func:`.quadrature.cross_reach`: that of its bays' harmonics)."""
+    return cross_reach(cell.length, harmonics, cell.bays)
 
 
 _SERIES = 24  # terms of the Bernoulli series of :func:`_phi` (|z| < 1: error below (1/2 pi)^24)
@@ -228,7 +214,7 @@ def _factors(model: TrackModel, cell: Cell, gp: np.ndarray, omega0: float, speed
     dinv = inverse_stiffness(model, gp, omega, m * (model.spacing / Lc))
     i0 = int(np.flatnonzero(m == 0)[0])
     D0 = 1.0 / dinv[:, i0]
-    k = cell.support_stiffness(model, omega).T  # (K, n)
+    k = model.cell_support_stiffness(cell, omega).T  # (K, n)
     R = bloch_support_remainder(model, cell, gp, omega)
     n = cell.bays
     binv = np.linalg.inv(np.eye(n) + R * k[:, None, :])  # (I + R K)^-1
@@ -278,7 +264,7 @@ class _Factors:
 def _checked(harmonics: int, stride: int) -> tuple[np.ndarray, np.ndarray]:
     """Indices ``m + M`` of the proxies: the diagonals of every ``stride``-th harmonic (0 among them) and the
     first off-diagonals ``(m + 1, m)`` of those below ``M``."""
-    m = _harmonic_range(harmonics)
+    m = harmonic_range(harmonics)
     diag = np.flatnonzero(m % stride == 0)
     return diag, diag[diag < 2 * harmonics]
 
@@ -309,7 +295,7 @@ def _proxy(model, cell, gp, omega0, speed, m, separations, harmonics, dg, od):
     off *= -1.0 / (2 * np.pi * Lc)
     cols = []
     for d in separations:
-        ph = _separation_weight(gp, d, cell, harmonics)[:, None]
+        ph = separation_weight(gp, d, _cross_reach(cell, harmonics))[:, None]
         cols += [ph * diag, ph * off]
     return np.concatenate(cols + [diag], axis=1)
 
@@ -322,7 +308,7 @@ class _Roots:
         for k in np.unique(kind):
             on = kind == k
             order = np.argsort(lo[on])
-            glo, ghi = (_map(lo[on][order], hi[on][order], kind[on][order], np.array([e]), np.ones(1),
+            glo, ghi = (map_panels(lo[on][order], hi[on][order], kind[on][order], np.array([e]), np.ones(1),
                              tails[kind[on][order]][:, None])[0][:, 0] for e in (-1.0, 1.0))
             g0, g1 = np.minimum(glo, ghi), np.maximum(glo, ghi)
             first = np.ceil(-reach - g1 / dk)
@@ -404,19 +390,19 @@ def _proxy_stride(bays: int) -> int:
 
 def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omega0: float = 0.0,
                separations=(0.0,), tol: float = 1e-7, max_depth: int = 40) -> WavenumberRule:
-    """The adaptive wavenumber rule of a cell for a set of wheel separations (the bisection of
-    :func:`.moving_load_reference.build_rule`, with the cell's proxies)."""
+    """The adaptive wavenumber rule of a cell for a set of wheel separations (:func:`.quadrature.bisect_panels`
+    with the cell's proxies)."""
     if not speed > 0:
         raise ValueError(f"speed = {speed!r}: must be > 0 m/s")
     seps = tuple(sorted(set(float(d) for d in separations) | {0.0}, key=abs))
-    m = _harmonic_range(harmonics)
-    lo, hi, kind, tails = _initial_panels(cell.length, harmonics, omega0 / speed, seps, _cross_reach(cell, harmonics),
+    m = harmonic_range(harmonics)
+    lo, hi, kind, tails = initial_panels(cell.length, harmonics, omega0 / speed, seps, _cross_reach(cell, harmonics),
                                           _PANELS_PER_HARMONIC)
     mirrored = omega0 == 0.0
     if mirrored:  # the integrands at -g' are the conjugates of those of (-p, -m) at g' (separation_blocks)
         half = ((kind == 0) & (lo >= 0.0)) | (kind == 1)
         lo, hi, kind = lo[half], hi[half], kind[half]
-    x, w = np.polynomial.legendre.leggauss(_GL_ORDER)
+    x, w = np.polynomial.legendre.leggauss(GL_ORDER)
     stride = _proxy_stride(cell.bays)
     dg, od = _checked(harmonics, stride)
     width = len(dg) + len(od)
@@ -439,7 +425,7 @@ def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omeg
             sl = order[i:i + panels]
             lo_w, hi_w = a[sl].min(), b[sl].max()
             sub = [(dg >= lo_w) & (dg <= hi_w), (od >= lo_w) & (od <= hi_w)]
-            g, wt = _map(lo_[sl], hi_[sl], kind_[sl], x, w, tails[kind_[sl]][:, None])
+            g, wt = map_panels(lo_[sl], hi_[sl], kind_[sl], x, w, tails[kind_[sl]][:, None])
             vals = _proxy(model, cell, g.ravel(), omega0, speed, m, seps, harmonics, dg[sub[0]], od[sub[1]])
             ints = np.matmul(wt[:, None, :], vals.reshape(g.shape + (-1,)))[:, 0]
             pos = slots.positions(sl, (int(np.argmax(sub[0])), int(np.argmax(sub[1]))),
@@ -452,7 +438,7 @@ def build_rule(model: TrackModel, cell: Cell, speed: float, harmonics: int, omeg
     # vanishes (those between harmonics of different bays on a cell of equal bays) is round-off.
     lo, hi, kind, converged = bisect_panels(integrate, lo, hi, kind, ncheck, cross, tol, max_depth, _FLOOR,
                                             ncols)
-    g, wt = _map(lo, hi, kind, x, w, tails[kind][:, None])
+    g, wt = map_panels(lo, hi, kind, x, w, tails[kind][:, None])
     order = np.argsort(g.ravel())
     return WavenumberRule(g.ravel()[order], wt.ravel()[order], len(lo), converged, tuple(seps), mirrored=mirrored)
 
@@ -505,7 +491,7 @@ def _sum_nodes(model: TrackModel, cell: Cell, speed: float, harmonics: int, seps
                rule: WavenumberRule, tol: float, acc: list[np.ndarray], rows: np.ndarray) -> dict[float, _Sums]:
     """Add each separation's support term over the rule's nodes to ``acc`` (the harmonics ``rows``, indices
     ``m + M``, of its rows and columns) and return its other sums."""
-    m = _harmonic_range(harmonics)
+    m = harmonic_range(harmonics)
     nh, n = len(m), cell.bays
     Lc = cell.length
     sums = {d: _Sums(*(np.zeros(nh, dtype=complex) for _ in range(3))) for d in seps}
@@ -525,7 +511,7 @@ def _sum_nodes(model: TrackModel, cell: Cell, speed: float, harmonics: int, seps
     batches += [few[i:i + _EXACT_NODES] for i in range(0, len(few), _EXACT_NODES)]
     for sl in batches:
         gp = rule.nodes[sl]
-        hs = [rule.weights[sl] * _separation_weight(gp, d, cell, harmonics) for d in seps]
+        hs = [rule.weights[sl] * separation_weight(gp, d, _cross_reach(cell, harmonics)) for d in seps]
         live = [i for i, h in enumerate(hs) if h.any()]  # the cross-wheel weights vanish beyond their reach
         live_seps, hs, live_acc = [seps[i] for i in live], [hs[i] for i in live], [acc[i] for i in live]
         if isinstance(sl, slice):
@@ -628,7 +614,7 @@ def system_blocks(model: TrackModel, cell: Cell, speed: float, harmonics: int, s
     seps = sorted(set(float(d) for d in separations), key=abs)
     rule = _rule_for(model, cell, speed, harmonics, seps, 0.0, tol)
     into = allocate()
-    rows = np.flatnonzero(_harmonic_range(harmonics) != 0)
+    rows = np.flatnonzero(harmonic_range(harmonics) != 0)
     for d in seps:
         into[d][...] = 0.0
     sums = _sum_nodes(model, cell, speed, harmonics, seps, 0.0, rule, tol, [into[d] for d in seps], rows)
@@ -658,7 +644,7 @@ def matrices_and_rule(model: TrackModel, cell: Cell, speed: float, harmonics: in
                       omega0: float = 0.0, tol: float = 1e-7) -> tuple[np.ndarray, WavenumberRule]:
     """:func:`moving_receptance_matrices` and the wavenumber rule they were integrated with."""
     a = np.asarray(offsets, dtype=float)
-    m = _harmonic_range(harmonics)
+    m = harmonic_range(harmonics)
     Lc = cell.length
     sep = np.round(a[:, None] - a[None, :], 12)
     blocks, rule = separation_blocks(model, cell, speed, harmonics, np.unique(sep), omega0, tol=tol)
@@ -675,5 +661,5 @@ def alpha(model: TrackModel, cell: Cell, speed: float, omega: float, a: float = 
           harmonics: int = 20, tol: float = 1e-9) -> np.ndarray:
     """``alpha_n(Omega)`` for ``n = -M..M`` of one load/observer pair on a cell track [m/N], index ``n + M``."""
     blocks, _ = separation_blocks(model, cell, speed, harmonics, (b - a,), omega, tol=tol)
-    n = _harmonic_range(harmonics)
+    n = harmonic_range(harmonics)
     return np.exp(2j * np.pi * n * b / cell.length) * blocks[float(b - a)][:, harmonics]

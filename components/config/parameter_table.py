@@ -9,9 +9,9 @@ Every key is declared once, here.  From this table come:
 - the default document and ``components/data/table1.toml`` (generated,
   :func:`default_toml`);
 - the validation of every value (:meth:`Declaration.check`), used by
-  :mod:`railrough.components.parameters` and
-  :mod:`railrough.components.scenario`;
-- the typed parameter records (:class:`railrough.components.parameters.Parameters`);
+  :mod:`railrough.components.config.parameters` and
+  :mod:`railrough.components.config.scenario`;
+- the typed parameter records (:class:`railrough.components.config.parameters.Parameters`);
 - the FMU parameters of the slaves, with their units and descriptions
   (:mod:`railrough.fmus`), and so the parameter attributes of the results;
 - the reference ``docs/parameters.md`` (generated, :func:`reference_markdown`).
@@ -33,6 +33,7 @@ from . import signal_table as _signals
 __all__ = [
     "Declaration", "PHYSICS", "RUN", "ALL", "PHYSICS_SECTIONS", "by_key", "section_of",
     "default_document", "default_run", "default_toml", "reference_markdown", "shown",
+    "signal_bounds", "signal_range_text", "signal_start", "check_signal",
 ]
 
 #: Why a count of passages may be any positive number up to 1e12.
@@ -574,7 +575,7 @@ def default_toml() -> str:
         '# "Simulations of roughness initiation and growth on railway rails",',
         "# J. Sound Vib. 293 (2006), and the settings the paper leaves open.",
         "# SI units; every key carries its unit.  Generated from",
-        "# railrough/components/parameter_table.py (railrough parameters --toml): do not edit.",
+        "# railrough/components/config/parameter_table.py (railrough parameters --toml): do not edit.",
     ]
     for section, decls in groupby(ALL, key=lambda d: d.section):
         lines += ["", f"[{section}]"]
@@ -590,7 +591,7 @@ def reference_markdown() -> str:
     out = [
         "# Scenario reference",
         "",
-        "Every key of a scenario file, generated from `components/parameter_table.py`",
+        "Every key of a scenario file, generated from `components/config/parameter_table.py`",
         "(`railrough parameters`; a test regenerates it and compares).",
         "A scenario sets any subset; the rest keep these defaults.  `railrough",
         "validate SCENARIO.toml` checks every value against the allowed range:",
@@ -606,3 +607,39 @@ def reference_markdown() -> str:
             out.append(f"| `{d.name}` | {d.unit} | `{_toml_value(d.default)}` | {d.range_text()} | {d.why} "
                        f"| {d.source} | {fmu} | {d.description} |")
     return "\n".join(out) + "\n"
+
+
+# ------------------------------------------------------- signals' ranges ----
+
+def signal_bounds(signal: "_signals.Signal") -> tuple[float, float, bool, bool]:
+    """(lowest, highest, lower open, upper open) of an input signal's elements: those of its declaration
+    (the scenario key of its constant), else of its own interval, else any finite value."""
+    if signal.declaration:
+        return by_key(signal.declaration).bounds()
+    if signal.interval:
+        return _interval(signal.interval)
+    return (-math.inf, math.inf, True, True)
+
+
+def signal_range_text(signal: "_signals.Signal") -> str:
+    """The allowed range of an input signal's elements, as the problems name it."""
+    if signal.declaration:
+        return by_key(signal.declaration).range_text()
+    return signal.interval or "any finite value"
+
+
+def signal_start(signal: "_signals.Signal") -> float:
+    """The start value of an input signal: the default of its ``start`` key or of its declaration (the
+    scenario's vehicle), else 0."""
+    key = signal.start or signal.declaration
+    return float(by_key(key).default) if key else 0.0
+
+
+def check_signal(signal: "_signals.Signal", value: float, label: str) -> list[str]:
+    """Problems of one element of an input signal (empty if allowed)."""
+    if not math.isfinite(value):
+        return [f"input {label} = {value!r} is not finite"]
+    lo, hi, lo_open, hi_open = signal_bounds(signal)
+    if (value <= lo if lo_open else value < lo) or (value >= hi if hi_open else value > hi):
+        return [f"input {label} = {value!r} {signal.unit}: outside the allowed range {signal_range_text(signal)}"]
+    return []

@@ -1,10 +1,10 @@
 """The typed, validated parameter set of the model (Sheng et al., J. Sound Vib. 293 (2006)).
 
 Everything here comes from the declarations of
-:mod:`railrough.components.parameter_table`: one frozen record per section
+:mod:`railrough.components.config.parameter_table`: one frozen record per section
 (``params.rail.density_kg_m3``, ...), its fields, their types and the
 validation.  :func:`load_parameters` reads a scenario through
-:mod:`railrough.components.scenario` (the one reader and the one check of a
+:mod:`railrough.components.config.scenario` (the one reader and the one check of a
 scenario), so an invalid value anywhere in the scenario is reported before
 anything is computed: :func:`validate` returns the list of problems (empty
 means valid), each naming the key, the value and the allowed range, and the
@@ -15,12 +15,12 @@ Pure Python (no numpy), like the table.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from typing import Any, Mapping
 
-from ..errors import RailroughError
-
+from ...errors import RailroughError
 from . import parameter_table as table
 
 __all__ = [
@@ -31,7 +31,8 @@ __all__ = [
     "RECORDS",
     "CELL_LISTS",
     "default_document",
-    "load_parameters",
+    "merge",
+    "apply_dotted",
     "parameters_from_document",
     "structure_problems",
     "validate",
@@ -55,6 +56,31 @@ def default_document() -> dict[str, dict[str, Any]]:
 
 
 # ------------------------------------------------------------ validation ----
+
+def merge(base: Mapping[str, Any], override: Mapping[str, Any]) -> dict[str, Any]:
+    """``override`` merged over ``base``, table by table, key by key (new objects)."""
+    out = copy.deepcopy(dict(base))
+    for key, value in override.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def apply_dotted(document: Mapping[str, Any], changes: Mapping[str, Any]) -> dict[str, Any]:
+    """``document`` with dotted-key changes, e.g. ``{"pad.stiffness_N_m": 7e7, "run.initial.seed": 3}``."""
+    nested: dict[str, Any] = {}
+    for dotted, value in changes.items():
+        parts = dotted.split(".")
+        if len(parts) < 2 or not all(parts):
+            raise ParameterError([f"{dotted!r}: expected SECTION.KEY"])
+        node = nested
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+        node[parts[-1]] = value
+    return merge(document, nested)
+
 
 def validate(document: Mapping[str, Any]) -> list[str]:
     """Return every problem of a complete parameter document (empty if valid).
@@ -138,7 +164,7 @@ def cell_problems(doc: Mapping[str, Any]) -> list[str]:
              for k in lists if len(c[k]) not in (0, c["bays"])]
     if wrong:
         return wrong
-    from .cell import Cell, CellError  # numpy: only for a cell
+    from .cell import Cell, CellError  # numpy, for a cell only: the scenario check stays pure Python
 
     try:
         Cell.scattered(c["bays"], doc["sleeper"]["spacing_m"], c["spacing_sd"], c["pad_sd"], c["seed"],
@@ -190,7 +216,7 @@ class _ParametersBase:
     def track_cell(self):
         """The track's cell of ``cell.bays`` bays (:meth:`~.cell.Cell.scattered` of ``sleeper.spacing_m`` with
         the ``[cell]`` scatter), or None for the paper's single bay."""
-        from .cell import Cell
+        from .cell import Cell  # numpy, for a cell only: the scenario check stays pure Python
 
         c = self.cell
         if c.bays == 1:
@@ -226,8 +252,6 @@ class _ParametersBase:
 
     def replace(self, **changes: Any) -> "Parameters":
         """A new validated set with dotted-key changes, e.g. ``{"pad.stiffness_N_m": 7e7}``."""
-        from .scenario import apply_dotted
-
         return parameters_from_document(apply_dotted(self.to_document(), changes))
 
 
@@ -235,7 +259,7 @@ def _record(section: str) -> type:
     decls = table.section_of(section, table.PHYSICS)
     cls = dataclasses.make_dataclass(
         section.capitalize(), [(d.name, d.python_type()) for d in decls], frozen=True)
-    lines = [f"The ``[{section}]`` parameters (:mod:`railrough.components.parameter_table`).", "",
+    lines = [f"The ``[{section}]`` parameters (:mod:`railrough.components.config.parameter_table`).", "",
              "Attributes", "----------"]
     for d in decls:
         lines += [f"{d.name} : {d.python_type().__name__}", f"    {d.description} [{d.unit}]; {d.source}."]
@@ -251,19 +275,19 @@ Parameters = dataclasses.make_dataclass(
     "Parameters", [(s, cls) for s, cls in RECORDS.items()], bases=(_ParametersBase,), frozen=True)
 Parameters.__module__ = __name__
 Parameters.__doc__ = ("A complete, validated parameter set (SI units): one record per section of "
-                      ":data:`railrough.components.parameter_table.PHYSICS`.")
+                      ":data:`railrough.components.config.parameter_table.PHYSICS`.")
 
 
 def _run_record(prefix: str) -> type:
     """The frozen record of the ``[run]`` settings under ``prefix`` (``run``, ``run.initial``, ...): a field per
-    key, a nested record per sub-table; from :data:`railrough.components.parameter_table.RUN`."""
+    key, a nested record per sub-table; from :data:`railrough.components.config.parameter_table.RUN`."""
     decls = [d for d in table.RUN if d.key.startswith(prefix + ".")]
     own = [d for d in decls if "." not in d.key.removeprefix(prefix + ".")]
     subs = list(dict.fromkeys(d.key.removeprefix(prefix + ".").split(".")[0] for d in decls if d not in own))
     fields = [(d.name, d.python_type()) for d in own] + [(sub, _run_record(f"{prefix}.{sub}")) for sub in subs]
     name = "".join(part.capitalize() for part in prefix.split(".")) + "Settings"
     cls = dataclasses.make_dataclass(name, fields, frozen=True)
-    lines = [f"The ``[{prefix}]`` settings (:data:`railrough.components.parameter_table.RUN`); file paths are "
+    lines = [f"The ``[{prefix}]`` settings (:data:`railrough.components.config.parameter_table.RUN`); file paths are "
              "absolute (resolved when the scenario was read).", "", "Attributes", "----------"]
     for d in own:
         lines += [f"{d.name} : {d.python_type().__name__}", f"    {d.description}; {d.range_text()}."]
@@ -308,24 +332,3 @@ def parameters_from_document(document: Mapping[str, Any]) -> Parameters:
         sections[name] = cls(**{d.name: d.convert(document[name][d.name])
                                 for d in table.section_of(name, table.PHYSICS)})
     return Parameters(**sections)
-
-
-def load_parameters(scenario: Any = None, overrides: Mapping[str, Any] | None = None) -> Parameters:
-    """The parameter set of a scenario: defaults, the scenario, dotted overrides; all checked.
-
-    Parameters
-    ----------
-    scenario : path or mapping, optional
-        A scenario TOML file (or an already parsed document) overriding any
-        subset of the default keys.  Its ``[run]`` section is checked too
-        (:func:`railrough.components.scenario.load_scenario`).
-    overrides : mapping, optional
-        Dotted keys, e.g. ``{"operation.speed_m_s": 20.0}``, applied last.
-
-    Returns
-    -------
-    Parameters
-    """
-    from .scenario import load_scenario
-
-    return load_scenario(scenario, overrides).parameters()

@@ -66,19 +66,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import exp1
 
-from .track import TrackModel
+from .model import TrackModel
+from .quadrature import (GL_ORDER, MAX_PANELS, TAPER, WavenumberRule, cross_reach, harmonic_range, map_panels,
+                         separation_weight)
 
-__all__ = ["WavenumberRule", "build_rule", "separation_blocks", "moving_receptance_matrices", "alpha"]
+__all__ = ["build_rule", "separation_blocks", "moving_receptance_matrices", "alpha"]
 
-_GL_ORDER = 8
-_MAX_PANELS = 400_000  # refinement stops (converged=False) rather than exhaust memory
-# Cross-wheel integrands (separation d != 0) oscillate as exp(i g' d) and decay
-# only as 1/(kGA g'^2) (shear); they are integrated up to the wavenumber of
-# harmonic _CROSS_HARMONICS (at least) and tapered to zero over a further
-# quarter.  The truncation error is about 1/(kGA reach^2 d): ~1e-6 of the
-# point receptance for Table 1.
-_CROSS_HARMONICS = 120
-_TAPER = 0.25
 # Proxy entries of a panel: the harmonics whose g_m passes within this many
 # harmonics of zero on it (see _Proxies).
 _CHECK_WINDOW = 8
@@ -93,72 +86,6 @@ _POLE_DEPTH = 0.2
 _POLE_PHASE = 30.0
 _CONTOUR = 32  # points of the contour integral giving a pole's residue
 _ROWS = 64  # nodes per block in the evaluation of 1/D (cache-sized temporaries)
-
-
-def _cross_reach(L: float, harmonics: int) -> float:
-    return 2 * np.pi / L * (max(harmonics, _CROSS_HARMONICS) + 4)
-
-
-def _taper(gp: np.ndarray, reach: float) -> np.ndarray:
-    """1 for |g'| <= reach, a cos^2 ramp to 0 at (1 + _TAPER) reach, 0 beyond."""
-    t = np.clip((np.abs(gp) - reach) / (_TAPER * reach), 0.0, 1.0)
-    return np.cos(0.5 * np.pi * t) ** 2
-
-
-def _separation_weight(gp: np.ndarray, d: float, L: float, harmonics: int) -> np.ndarray:
-    """``exp(i g' d)``, tapered beyond the cross-wheel reach when ``d != 0``."""
-    ph = np.exp(1j * gp * d)
-    return ph * _taper(gp, _cross_reach(L, harmonics)) if d else ph
-
-
-@dataclass(frozen=True)
-class WavenumberRule:
-    """Quadrature nodes and weights in the shifted wavenumber ``g'`` [rad/m].
-
-    Attributes
-    ----------
-    nodes, weights : ndarray (K,)
-        Every node of the rule and its weight.
-    panels : int
-        Number of accepted panels.
-    converged : bool
-        False if the bisection stopped at its depth limit somewhere.
-    separations : tuple of float
-        The separations ``d`` the rule was built for.
-    members : ndarray (K, len(separations)) of bool, or None
-        ``members[k, j]``: node ``k`` belongs to the rule of
-        ``separations[j]``, ``int f dg' ~= sum weights * f(nodes)`` over those
-        nodes.  None: every node belongs to every separation's rule.
-    mirrored : bool
-        The nodes cover ``g' >= 0`` only; the integrals over ``g' < 0`` follow
-        from the conjugate symmetry of the integrands (``Omega0 = 0``).
-    poles : PoleSet or None
-        Poles of ``W`` subtracted from the integrands: the rule integrates
-        the rest, the assembly adds each pole's exact integral less the
-        rule's sum of it (:func:`separation_blocks`).
-    """
-
-    nodes: np.ndarray
-    weights: np.ndarray
-    panels: int
-    converged: bool
-    separations: tuple = (0.0,)
-    members: np.ndarray | None = None
-    mirrored: bool = False
-    poles: "PoleSet | None" = None
-
-    def member(self, d: float) -> np.ndarray:
-        """Boolean mask of the nodes of separation ``d``."""
-        if self.members is None:
-            return np.ones(len(self.nodes), dtype=bool)
-        for j, s in enumerate(self.separations):
-            if s == d:
-                return self.members[:, j]
-        raise ValueError(f"separation {d!r} m: the rule was built for {self.separations}")
-
-
-def _harmonic_range(harmonics: int) -> np.ndarray:
-    return np.arange(-harmonics, harmonics + 1)
 
 
 def _loss(model: TrackModel, eta: float, omega, sign):
@@ -423,13 +350,13 @@ def _find_poles(model: TrackModel, speed: float, omega0: float, harmonics: int,
                                                      0, len(edges) - 1)])
     ok = hi > lo
     z, sign, res, lo, hi = z[ok], sign[ok], res[ok], lo[ok], hi[ok]
-    m = _harmonic_range(harmonics)
+    m = harmonic_range(harmonics)
     vec = np.empty((len(z), len(m)), dtype=complex)
     for sg in (1.0, -1.0):
         k = sign == sg
         if k.any():
             vec[k] = inverse_stiffness(model, z[k], omega0 - z[k] * speed, m, sign=sg)
-    flat = np.maximum(np.abs(lo), np.abs(hi)) <= _cross_reach(L, harmonics) * (1 + 1e-12)
+    flat = np.maximum(np.abs(lo), np.abs(hi)) <= cross_reach(L, harmonics) * (1 + 1e-12)
     return PoleSet(z, res, lo, hi, vec, flat)
 
 
@@ -511,7 +438,7 @@ class _Proxies:
         dd = dinv[:, :Wn]
         out = np.empty((P,) + self.shape, dtype=complex)
         for j, d in enumerate(self.seps):
-            h = wt * _separation_weight(gp, d, L, self.M) if d else wt
+            h = wt * separation_weight(gp, d, cross_reach(L, self.M)) if d else wt
             hw = h * wfac * (-1.0 / (2 * np.pi * L))
             diag = dd * dd
             diag *= hw[:, None]
@@ -543,23 +470,6 @@ class _Proxies:
         return out
 
 
-def _map(lo, hi, kind, x, w, tail):
-    """Nodes and weights of Gauss-Legendre on panels, with tail mappings.
-
-    ``kind`` 0: identity on [lo, hi]; +1/-1: ``g' = +-tail/u`` for u in [lo, hi].
-    """
-    half = 0.5 * (hi - lo)
-    mid = 0.5 * (hi + lo)
-    t = mid[:, None] + half[:, None] * x[None, :]
-    wt = half[:, None] * w[None, :]
-    sgn = kind[:, None].astype(float)
-    mapped = sgn != 0
-    safe = np.where(mapped, t, 1.0)
-    g = np.where(mapped, sgn * tail / safe, t)
-    jac = np.where(mapped, tail / safe**2, 1.0)
-    return g, wt * jac
-
-
 def _initial_panels(L, harmonics, g0, separations, mirrored):
     """Panels of width ``2 pi / L`` over the core, then mapped tails.
 
@@ -571,8 +481,8 @@ def _initial_panels(L, harmonics, g0, separations, mirrored):
     h0 = dk
     fixed = [g0]
     if any(separations):
-        reach = _cross_reach(L, harmonics)
-        core = max(core, (1 + _TAPER) * reach)
+        reach = cross_reach(L, harmonics)
+        core = max(core, (1 + TAPER) * reach)
         fixed += [reach, -reach]
     edges = list(np.linspace(-core, core, int(np.ceil(2 * core / h0)) + 1))
     if abs(g0) >= core:
@@ -645,7 +555,7 @@ def build_rule(
     lo, hi, kind, tails, core = _initial_panels(L, harmonics, omega0 / speed, seps, mirrored)
     grid = (kind == 0) & (np.maximum(np.abs(lo), np.abs(hi)) <= core * (1 + 1e-12))
     edges = np.unique(np.concatenate([lo[grid], hi[grid]]))
-    reach = _cross_reach(L, harmonics)
+    reach = cross_reach(L, harmonics)
     fixed = [omega0 / speed] + ([reach, -reach] if any(seps) else [])
     poles = _find_poles(model, speed, omega0, harmonics, edges, fixed)
     inside = grid[:, None] & (poles.lo[None, :] <= lo[:, None]) & (hi[:, None] <= poles.hi[None, :])
@@ -653,10 +563,10 @@ def build_rule(
     r, j = np.nonzero(inside)
     slots[r, np.arange(len(r)) - np.searchsorted(r, r)] = j
     proxies = _Proxies(harmonics, seps, L, poles, slots)
-    span = _map(lo, hi, kind, np.array([-1.0, 1.0]), np.ones(2), tails[kind][:, None])[0]
+    span = map_panels(lo, hi, kind, np.array([-1.0, 1.0]), np.ones(2), tails[kind][:, None])[0]
     a = proxies.window(span.min(axis=1), span.max(axis=1))
     root = np.arange(len(lo))
-    x, w = np.polynomial.legendre.leggauss(_GL_ORDER)
+    x, w = np.polynomial.legendre.leggauss(GL_ORDER)
     d_abs = np.array([abs(d) for d in seps])
     S = len(seps)
 
@@ -664,7 +574,7 @@ def build_rule(
         out = np.empty((len(lo_),) + proxies.shape, dtype=complex)
         for i in range(0, len(lo_), panels):
             sl = slice(i, i + panels)
-            g, wt = _map(lo_[sl], hi_[sl], kind_[sl], x, w, tails[kind_[sl]][:, None])
+            g, wt = map_panels(lo_[sl], hi_[sl], kind_[sl], x, w, tails[kind_[sl]][:, None])
             out[sl] = proxies.integrals(model, g, wt, a_[sl], root_[sl], omega0, speed)
         return out
 
@@ -672,7 +582,7 @@ def build_rule(
         return np.bincount(idx[on], weights=np.abs(values)[on], minlength=proxies.size)
 
     # Cross-wheel integrands vanish in the tails and beyond the taper.
-    zero_beyond = (1 + _TAPER) * _cross_reach(L, harmonics)
+    zero_beyond = (1 + TAPER) * cross_reach(L, harmonics)
     outside = (kind != 0) | (np.minimum(np.abs(lo), np.abs(hi)) >= zero_beyond)
     active = np.ones((len(lo), S), dtype=bool)
     active[np.ix_(outside, d_abs > 0)] = False
@@ -699,7 +609,7 @@ def build_rule(
         ok = ((np.abs(fine - whole) <= bound) | ~valid).all(axis=(2, 3))
         ok &= (hi - lo)[:, None] * d_abs[None, :] <= _MAX_PHASE  # tails: cross-wheel inactive
         take = active & ok
-        if depth == max_depth or len(lo) + np.count_nonzero((active & ~ok).any(axis=1)) > _MAX_PANELS:
+        if depth == max_depth or len(lo) + np.count_nonzero((active & ~ok).any(axis=1)) > MAX_PANELS:
             converged = not (active & ~ok).any()
             take = active.copy()
         some = take.any(axis=1)
@@ -714,9 +624,9 @@ def build_rule(
         active = np.repeat(active[split], 2, axis=0)
         whole = halves[two]
     lo, hi, kind, take = (np.concatenate([c[i] for c in accepted]) for i in range(4))
-    g, wt = _map(lo, hi, kind, x, w, tails[kind][:, None])
+    g, wt = map_panels(lo, hi, kind, x, w, tails[kind][:, None])
     order = np.argsort(g.ravel(), kind="stable")
-    members = np.repeat(take, _GL_ORDER, axis=0)[order]
+    members = np.repeat(take, GL_ORDER, axis=0)[order]
     return WavenumberRule(g.ravel()[order], wt.ravel()[order], len(lo), converged,
                           seps, members, mirrored, poles)
 
@@ -761,7 +671,7 @@ def separation_blocks(
     if rule.mirrored and omega0 != 0.0:
         raise ValueError("a rule over g' >= 0 serves omega0 = 0 only")
     members = np.stack([rule.member(d) for d in seps], axis=1)
-    m = _harmonic_range(harmonics)
+    m = harmonic_range(harmonics)
     nh = len(m)
     L = model.spacing
     sym = {d: np.zeros((nh, nh), dtype=complex) for d in seps}
@@ -775,7 +685,8 @@ def separation_blocks(
         sel = members[k]
         h = np.zeros(sel.shape, dtype=complex)
         for j, d in enumerate(seps):
-            h[sel[:, j], j] = rule.weights[k][sel[:, j]] * _separation_weight(gp[sel[:, j]], d, L, harmonics)
+            reach = cross_reach(L, harmonics)
+            h[sel[:, j], j] = rule.weights[k][sel[:, j]] * separation_weight(gp[sel[:, j]], d, reach)
         diag += dinv.T @ h
         reg00 += reg0 @ h
         for j, d in enumerate(seps):
@@ -853,7 +764,7 @@ def moving_receptance_matrices(
         rank update per distinct separation ``a_v - a_w``.
     """
     a = np.asarray(offsets, dtype=float)
-    m = _harmonic_range(harmonics)
+    m = harmonic_range(harmonics)
     L = model.spacing
     nw = len(a)
     sep = np.round(a[:, None] - a[None, :], 12)
@@ -878,6 +789,6 @@ def alpha(model: TrackModel, speed: float, omega: float, a: float = 0.0, b: floa
         ``alpha_n`` [m/N], index ``n + M``.
     """
     blocks, _ = separation_blocks(model, speed, harmonics, (b - a,), omega, tol=tol)
-    n = _harmonic_range(harmonics)
+    n = harmonic_range(harmonics)
     # Column m = 0 (Omega0 itself), rows p = n.
     return np.exp(2j * np.pi * n * b / model.spacing) * blocks[float(b - a)][:, harmonics]

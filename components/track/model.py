@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .parameters import Parameters
+from ..config.parameters import Parameters
 
 __all__ = ["TrackModel"]
 
@@ -130,6 +130,19 @@ class TrackModel:
         kb = self.k_ballast * self.loss(self.eta_ballast, omega)
         ms = self.m_sleeper * omega**2
         return kp * (kb - ms) / (kp + kb - ms)
+
+    def cell_support_stiffness(self, cell, omega) -> np.ndarray:
+        """Dynamic stiffness of each support of a :class:`~railrough.components.config.cell.Cell`, shape
+        ``(n,) + omega.shape`` [N/m]: :meth:`support_stiffness`'s law with the support's own pad, ballast and
+        loss factors."""
+        omega = np.asarray(omega, dtype=float)
+        ms = self.m_sleeper * omega**2
+        out = np.empty((cell.bays,) + omega.shape, dtype=complex)
+        for j, (fp, fb, fl) in enumerate(zip(cell.pad_factors, cell.ballast_factors, cell.loss_factors)):
+            kp = fp * self.k_pad * self.loss(fl * self.eta_pad, omega)
+            kb = fb * self.k_ballast * self.loss(fl * self.eta_ballast, omega)
+            out[j] = kp * (kb - ms) / (kp + kb - ms)
+        return out
 
     def beam_moduli(self, omega):
         """Complex ``(E I, kappa G A)`` at angular frequency ``omega``."""

@@ -15,9 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import RailroughError
-
-from .track import TrackModel
+from ...errors import RailroughError
 
 __all__ = ["Cell", "CellError", "MAX_BAYS"]
 
@@ -139,18 +137,3 @@ class Cell:
     def supports(self) -> np.ndarray:
         """Support positions ``x_j`` in ``[0, Lc)`` [m]."""
         return np.concatenate([[0.0], np.cumsum(self.bays_m)[:-1]])
-
-    def support_stiffness(self, model: TrackModel, omega) -> np.ndarray:
-        """Dynamic stiffness of each support, shape ``(n,) + omega.shape`` [N/m].
-
-        ``k_j = k_p (k_b - M_s w^2) / (k_p + k_b - M_s w^2)`` with the support's own pad and ballast
-        (:meth:`TrackModel.support_stiffness`, the same law).
-        """
-        omega = np.asarray(omega, dtype=float)
-        ms = model.m_sleeper * omega**2
-        out = np.empty((self.bays,) + omega.shape, dtype=complex)
-        for j, (fp, fb, fl) in enumerate(zip(self.pad_factors, self.ballast_factors, self.loss_factors)):
-            kp = fp * model.k_pad * model.loss(fl * model.eta_pad, omega)
-            kb = fb * model.k_ballast * model.loss(fl * model.eta_ballast, omega)
-            out[j] = kp * (kb - ms) / (kp + kb - ms)
-        return out

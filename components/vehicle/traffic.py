@@ -38,8 +38,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from . import parameter_table as table
-from . import signal_table as signals
+from ..config import parameter_table as table
+from ..config import signal_table as signals
 
 __all__ = ["Vehicle", "Timetable", "TrafficMix", "FIELDS", "mix_from_entries"]
 
@@ -92,7 +92,7 @@ Vehicle = make_dataclass("Vehicle", [(name, np.ndarray if per_wheel else float)
                          bases=(_VehicleBase,), frozen=True)
 Vehicle.__module__ = __name__
 Vehicle.__doc__ = ("What one block of passages runs with: the vehicle's per-block quantities of the signal "
-                   "table (railrough.components.signal_table.vehicle_signals), per wheel where they are.")
+                   "table (railrough.components.config.signal_table.vehicle_signals), per wheel where they are.")
 
 
 class Timetable:
@@ -144,7 +144,7 @@ class Timetable:
         ValueError
             Naming the file and the row or column that is wrong.
         """
-        from .tables import TableError, read_timetable
+        from ..config.tables import TableError, read_timetable
 
         path = Path(path)
         wheels = base.static_load_N.size

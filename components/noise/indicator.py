@@ -70,8 +70,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .data import read_text
-from .roughness import band_centre, nominal_wavelength_cm
+from ..data import read_text
+from ..roughness import band_centre, nominal_wavelength_cm
 
 __all__ = [
     "WHEEL_TYPES",

@@ -1,12 +1,12 @@
 """A store for the moving-load matrices: in memory, and optionally in a folder on disk.
 
-The matrices of :mod:`railrough.components.moving_load` cost up to seconds
+The matrices of :mod:`railrough.components.track.moving_load` cost up to seconds
 to build (several wheels, many harmonics) and depend only on the track, the
 speed, the harmonics, the wheel positions and the quadrature tolerance
-(:func:`railrough.components.interaction.operator_key`), so runs that differ
+(:func:`railrough.components.track.interaction.operator_key`), so runs that differ
 in anything else (wheel load, contact model, creepages, passages) can share
 them.  The physics never opens this store itself: a caller passes it to
-:class:`railrough.components.interaction.WheelTrackInteraction`.
+:class:`railrough.components.track.interaction.WheelTrackInteraction`.
 
 On disk each matrix is ``<directory>/moving_receptance_<key>.npy`` (numpy's
 format without pickle), written to a temporary name and renamed, so that a

@@ -1,7 +1,7 @@
 """Scenarios: the one TOML reader, the one merge over the defaults, the one check, the one flattening.
 
 A scenario file holds any subset of the physics sections of
-:mod:`railrough.components.parameter_table` (``[rail]`` ... ``[numerics]``)
+:mod:`railrough.components.config.parameter_table` (``[rail]`` ... ``[numerics]``)
 and of its ``[run]`` section (with ``[run.initial]`` and ``[run.creepage]``)::
 
     [pad]
@@ -35,11 +35,13 @@ from typing import Any, Mapping
 
 from . import parameter_table as table
 from . import signal_table as signals
-from .parameters import (ParameterError, Parameters, RunSettings, parameters_from_document, run_settings_from_document,
-                         validate)
+from .cell_cost import cell_cost
+from .parameters import (ParameterError, Parameters, RunSettings, apply_dotted, merge, parameters_from_document,
+                         run_settings_from_document, validate)
+from .tables import TableError, read_profile, read_timetable
 
 __all__ = [
-    "ScenarioError", "Scenario", "read_scenario", "merge", "apply_dotted", "load_scenario",
+    "ScenarioError", "Scenario", "read_scenario", "load_scenario", "load_parameters",
     "check_run", "flatten", "unflatten", "toml_text",
 ]
 
@@ -78,31 +80,6 @@ def read_scenario(path: str | Path) -> dict[str, Any]:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise fail(f"not valid TOML: {exc}") from None
-
-
-def merge(base: Mapping[str, Any], override: Mapping[str, Any]) -> dict[str, Any]:
-    """``override`` merged over ``base``, table by table, key by key (new objects)."""
-    out = copy.deepcopy(dict(base))
-    for key, value in override.items():
-        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
-            out[key] = merge(out[key], value)
-        else:
-            out[key] = copy.deepcopy(value)
-    return out
-
-
-def apply_dotted(document: Mapping[str, Any], changes: Mapping[str, Any]) -> dict[str, Any]:
-    """``document`` with dotted-key changes, e.g. ``{"pad.stiffness_N_m": 7e7, "run.initial.seed": 3}``."""
-    nested: dict[str, Any] = {}
-    for dotted, value in changes.items():
-        parts = dotted.split(".")
-        if len(parts) < 2 or not all(parts):
-            raise ScenarioError([f"{dotted!r}: expected SECTION.KEY"])
-        node = nested
-        for p in parts[:-1]:
-            node = node.setdefault(p, {})
-        node[parts[-1]] = value
-    return merge(document, nested)
 
 
 @dataclass(frozen=True)
@@ -166,7 +143,7 @@ class Scenario:
 
     @property
     def settings(self) -> "RunSettings":
-        """The ``[run]`` settings as their typed record (:class:`railrough.components.parameters.RunSettings`)."""
+        """The ``[run]`` settings as their typed record (:class:`railrough.components.config.parameters.RunSettings`)."""
         return run_settings_from_document(self.run)
 
     def run_value(self, key: str) -> Any:
@@ -267,8 +244,6 @@ def _mix_wheels(mix: list[dict[str, Any]], wheels: int) -> list[str]:
 def _file_problems(physics: Mapping[str, Any], run: Mapping[str, Any], base_dir: Path) -> list[str]:
     """What is wrong inside the files the scenario names (a valid one's): the profile against the grid, the
     timetable against the wheels and the ranges (:mod:`.tables`, the readers of the FMUs)."""
-    from .tables import TableError, read_profile, read_timetable
-
     checks = []
     if run["initial"]["kind"] == "csv":
         bays = physics["cell"]["bays"]  # the profile covers the period: a cell of several bays, or one
@@ -421,8 +396,6 @@ CELL_SECONDS_SAID, CELL_MEMORY_SAID = 120.0, 2.0 * 2**30
 def cell_cost_warnings(physics: Mapping[str, Any], run: Mapping[str, Any] | None = None) -> list[str]:
     """What a cell of several bays will cost to set up (:func:`.cell_cost.cell_cost`), when it is long or large,
     with the shortest wavelength that brings it within about two minutes."""
-    from .cell_cost import cell_cost
-
     bays = physics["cell"]["bays"]
     if bays == 1:
         return []
@@ -541,3 +514,22 @@ def unflatten(values: Mapping[str, Any], template: Mapping[str, Mapping[str, Any
             else:
                 out[section][key] = values[name]
     return out
+
+
+def load_parameters(scenario: Any = None, overrides: Mapping[str, Any] | None = None) -> Parameters:
+    """The parameter set of a scenario: defaults, the scenario, dotted overrides; all checked.
+
+    Parameters
+    ----------
+    scenario : path or mapping, optional
+        A scenario TOML file (or an already parsed document) overriding any
+        subset of the default keys.  Its ``[run]`` section is checked too
+        (:func:`railrough.components.config.scenario.load_scenario`).
+    overrides : mapping, optional
+        Dotted keys, e.g. ``{"operation.speed_m_s": 20.0}``, applied last.
+
+    Returns
+    -------
+    Parameters
+    """
+    return load_scenario(scenario, overrides).parameters()

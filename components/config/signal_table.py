@@ -10,7 +10,7 @@ input must keep, and its name in the results.  From this table come:
   values, and the range each input is checked against (:mod:`railrough.fmus`);
 - the vehicle's per-block quantities (those with a ``declaration``: the
   scenario key of their constant, which gives their range and default): the
-  fields of :class:`railrough.components.traffic.Vehicle`, the timetable
+  fields of :class:`railrough.components.vehicle.traffic.Vehicle`, the timetable
   columns and the keys of ``[[run.traffic.mix]]``, the VehicleCreepage
   outputs and their parameters ``vehicle.<name>``;
 - the connections of railrough's system and the observed roles
@@ -22,12 +22,13 @@ Adding a quantity the vehicle supplies per block is one :class:`Signal` here
 models' (``RoughnessStore``, ``TrackDynamics``, ``ContactWear``,
 ``VehicleCreepage``); a system names its components itself.  Pure Python (no
 numpy): the scenario check reads it, and :mod:`.parameter_table` declares
-the observed roles ``run.observe.<result>`` from it.
+the observed roles ``run.observe.<result>`` from it and gives each input its
+range (:func:`.parameter_table.signal_bounds`): this table imports nothing of
+railrough.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Iterable
 
@@ -118,40 +119,6 @@ class Signal:
     def per_block(self) -> bool:
         """A quantity the vehicle supplies per block (a timetable column, a mix key)."""
         return bool(self.declaration)
-
-    def bounds(self) -> tuple[float, float, bool, bool]:
-        """(lowest, highest, lower open, upper open) of an input's elements."""
-        from . import parameter_table as table
-
-        if self.declaration:
-            return table.by_key(self.declaration).bounds()
-        if self.interval:
-            return table._interval(self.interval)
-        return (-math.inf, math.inf, True, True)
-
-    def range_text(self) -> str:
-        from . import parameter_table as table
-
-        if self.declaration:
-            return table.by_key(self.declaration).range_text()
-        return self.interval or "any finite value"
-
-    def default(self) -> float:
-        """The start value of an input: the default of ``start`` or of the declaration (the scenario's
-        vehicle), else 0."""
-        from . import parameter_table as table
-
-        key = self.start or self.declaration
-        return float(table.by_key(key).default) if key else 0.0
-
-    def check(self, value: float, label: str) -> list[str]:
-        """Problems of one element as an input (empty if allowed)."""
-        if not math.isfinite(value):
-            return [f"input {label} = {value!r} is not finite"]
-        lo, hi, lo_open, hi_open = self.bounds()
-        if (value <= lo if lo_open else value < lo) or (value >= hi if hi_open else value > hi):
-            return [f"input {label} = {value!r} {self.unit}: outside the allowed range {self.range_text()}"]
-        return []
 
     def describe(self, index: tuple[int, ...] = ()) -> str:
         """The description of one element (``index`` 0-based, in the order of the shape)."""
