@@ -21,6 +21,7 @@ railrough.
 
 from __future__ import annotations
 
+import argparse
 import hashlib
 import json
 import math
@@ -257,8 +258,6 @@ def complete_model_description(root: ET.Element, units: dict[str, str], build: d
 def main(argv: list[str] | None = None) -> int:
     """``python -m railrough.fmus.build --out DIR [--grid-points N] [--wheels W] [--wheel-offsets a,b,..]
     [--bays B]``."""
-    import argparse
-
     p = argparse.ArgumentParser(prog="python -m railrough.fmus.build", description="Build the railrough FMUs.")
     p.add_argument("--out", required=True)
     p.add_argument("--grid-points", type=int)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..components.contact import wear as contact_wear
 from ._scenario import ScenarioSlave
 
 __all__ = ["ContactWear"]
@@ -49,21 +50,19 @@ class ContactWear(ScenarioSlave):
         self._relaxations = {}
 
     def compute(self) -> None:
-        from ..components.contact.wear import passage_wear, saturation_creepage, wear_relaxation
-
         speed, loads = float(self._scalars["speed_m_s"]), self.static_load
         # A negative force of the linearised contact is a wheel off the rail: no contact, no wear there
         # (the track reports the loss of contact).
         force = np.maximum(self.force, 0.0)
-        wear = passage_wear(self.params, force, self.roughness, self.creepage_long, self.creepage_lat,
-                            self.spin, speed=speed, static_load=loads)
+        wear = contact_wear.passage_wear(self.params, force, self.roughness, self.creepage_long, self.creepage_lat,
+                                         self.spin, speed=speed, static_load=loads)
         self.wear[:] = wear
         key = (speed, *loads, *self.creepage_long, *self.creepage_lat, *self.spin)
         T = self._relaxations.get(key)
         if T is None:
             if len(self._relaxations) >= RELAXATIONS_HELD:
                 self._relaxations.pop(next(iter(self._relaxations)))
-            T = self._relaxations[key] = wear_relaxation(self.params, self.creepage_long.copy(),
+            T = self._relaxations[key] = contact_wear.wear_relaxation(self.params, self.creepage_long.copy(),
                                                          self.creepage_lat.copy(), self.spin.copy(), speed=speed,
                                                          static_load=loads.copy())
         self.relaxation_re[:] = T.real
@@ -72,5 +71,5 @@ class ContactWear(ScenarioSlave):
         self._scalars["wear_max"] = float(wear.max())
         creepage = (self.creepage_long**2 + self.creepage_lat**2) ** 0.5
         # the least saturation creepage of each wheel is at its least force
-        least = saturation_creepage(self.params, force.min(axis=1, keepdims=True))[:, 0]
+        least = contact_wear.saturation_creepage(self.params, force.min(axis=1, keepdims=True))[:, 0]
         self._scalars["saturated"] = bool(np.any(creepage >= least))

@@ -30,6 +30,8 @@ def structure_defaults(grid_points: int | None = None, wheels: int | None = None
                        wheel_offsets: Sequence[float] | None = None, bays: int | None = None) -> dict:
     """Complete structural settings from the defaults of the parameter set: ``grid_points`` per bay,
     the wheel offsets, the ``bays`` of the period (``cell.bays``), and the bands of the period's grid."""
+    # the installed physics, loaded when a structure is completed: a host that runs FMUs imports this
+    # registry and must not load the physics the FMUs carry copies of
     from ..components import roughness as rg
     from ..components.config.parameters import default_document
 

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import warnings
 
+from ..components.track.interaction import LossOfContactWarning, WheelTrackInteraction
+from ..components.track.operator_cache import OperatorCache
 from ._scenario import ScenarioSlave
 
 __all__ = ["TrackDynamics"]
@@ -41,8 +43,6 @@ class TrackDynamics(ScenarioSlave):
         self._cache = None
 
     def initialise(self) -> None:
-        from ..components.track.operator_cache import OperatorCache
-
         self.params = self.build_parameters()
         self.check_declared()
         self._cache = OperatorCache(self._params["cache.directory"] or None, memory=SPEEDS_HELD)
@@ -52,16 +52,12 @@ class TrackDynamics(ScenarioSlave):
         """The factorised operator of a speed (built once per instance, matrices from the cache)."""
         sim = self._sims.get(speed)
         if sim is None:
-            from ..components.track.interaction import WheelTrackInteraction
-
             if len(self._sims) >= SPEEDS_HELD:
                 self._sims.pop(next(iter(self._sims)))
             sim = self._sims[speed] = WheelTrackInteraction(self.params, speed=speed, cache=self._cache)
         return sim
 
     def compute(self) -> None:
-        from ..components.track.interaction import LossOfContactWarning
-
         speed, loads = float(self._scalars["speed_m_s"]), self.static_load.copy()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", LossOfContactWarning)

@@ -49,7 +49,7 @@ class NumericTable:
 
     @property
     def data(self):
-        import numpy as np
+        import numpy as np  # for the values only: the scenario check reads a table's text without numpy
 
         return np.array(self.rows, dtype=float).reshape(len(self.rows), -1)
 

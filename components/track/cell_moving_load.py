@@ -51,8 +51,10 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 from functools import lru_cache
+from math import comb, factorial
 
 import numpy as np
+from scipy.special import bernoulli
 
 from ..config.cell import Cell
 from . import far_harmonics
@@ -85,10 +87,6 @@ _SERIES = 24  # terms of the Bernoulli series of :func:`_phi` (|z| < 1: error be
 
 def _bernoulli_polynomials(r: np.ndarray, terms: int = _SERIES) -> np.ndarray:
     """``B_k(r) / k!`` for ``k = 1 .. terms`` (Bernoulli polynomials), shape ``(terms,) + r.shape``."""
-    from math import comb, factorial
-
-    from scipy.special import bernoulli
-
     b = bernoulli(terms)
     r = np.asarray(r, dtype=float)
     out = np.empty((terms,) + r.shape)

@@ -35,6 +35,8 @@ import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 
 from ..config.parameters import Parameters
+from .cell_moving_load import moving_receptance_matrices as cell_matrices
+from .cell_moving_load import system_blocks
 from .model import TrackModel
 from .moving_load import moving_receptance_matrices
 
@@ -198,8 +200,6 @@ class WheelTrackInteraction:
             if self.cell is None:
                 A = moving_receptance_matrices(self.model, self.speed, self.M, tuple(self.offsets), tol=tol)
             else:
-                from .cell_moving_load import moving_receptance_matrices as cell_matrices
-
                 A = cell_matrices(self.model, self.cell, self.speed, self.M, tuple(self.offsets), tol=tol)
             if cache is not None:
                 cache.put(key, A)
@@ -233,8 +233,6 @@ class WheelTrackInteraction:
         """The receptance part of the cell's system (W 2M, W 2M) stacked on the columns ``m = 0`` of the
         receptances (W, W 2M): ``P[v n + i, w n + j] = A[v, w, p_i, p_j]``, ``P[W n + w, v n + i] =
         A[v, w, p_i, 0]`` (``p`` the harmonics ``!= 0``)."""
-        from .cell_moving_load import system_blocks
-
         nw, n, L = len(self.offsets), int(self._keep.sum()), self.L
         a = self.offsets
         sep = np.round(a[:, None] - a[None, :], 12)

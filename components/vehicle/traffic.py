@@ -40,6 +40,7 @@ import numpy as np
 
 from ..config import parameter_table as table
 from ..config import signal_table as signals
+from ..config.tables import TableError, read_timetable
 
 __all__ = ["Vehicle", "Timetable", "TrafficMix", "FIELDS", "mix_from_entries"]
 
@@ -144,8 +145,6 @@ class Timetable:
         ValueError
             Naming the file and the row or column that is wrong.
         """
-        from ..config.tables import TableError, read_timetable
-
         path = Path(path)
         wheels = base.static_load_N.size
         checked = read_timetable(path, wheels)

@@ -14,6 +14,8 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
+from ... import __version__, components, errors
+
 __all__ = ["package_files", "package_name", "boot_module", "REQUIREMENTS"]
 
 #: What the embedded code needs of the Python that loads the FMU (pip requirement strings).
@@ -35,9 +37,7 @@ def _files(root: Path, prefix: str, skip: tuple[str, ...] = ()) -> dict[str, byt
 
 def package_files() -> dict[str, bytes]:
     """Path inside the package -> content, for every file an FMU carries."""
-    import pythonfmu
-
-    from ... import __version__, components, errors
+    import pythonfmu  # the installed one, read when FMUs are built: an FMU's own copy of this module never asks
 
     fmus = Path(__file__).resolve().parent.parent
     files = {"__init__.py": (f'"""railrough {__version__} as carried by an FMU (its components and FMU '

@@ -42,6 +42,7 @@ def option_problems(normal_force: float, model: str, options: dict[str, float | 
 def steady_contact(params, normal_force: float, creepage_long: float | None, creepage_lat: float | None,
                    spin: float | None, model: str) -> dict[str, Any]:
     """The steady contact's patch, forces, adhesion and wear (raises ValueError for a contact it cannot solve)."""
+    # the contact models (numpy), loaded when a contact is solved: `railrough contact` checks its options without them
     from railrough.components.contact.wear import steady_contact as solve
 
     return solve(params, normal_force, creepage_long, creepage_lat, spin, model=model)

@@ -15,6 +15,17 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from railrough.components.contact.elastic import elastic_from_params
+from railrough.components.contact.filter import band_filter, contact_filter, dprs_response
+from railrough.components.noise import cnossos_contact_filter
+from railrough.components.roughness import nominal_wavelength_cm
+
+from .paper.output import save_csv
+from .scenarios import check
+from .style import SINGLE, pyplot, save_png, wavelength_axis
+
 __all__ = ["BANDS", "COLUMNS", "option_problems", "filters", "table", "write_csv", "plot", "cnossos_comparison",
            "cnossos_table", "agreement", "nearest", "write_cnossos_csv"]
 
@@ -30,8 +41,6 @@ COLUMNS = {"dprs": ("dprs_dB", "DPRS, correlated across the width"),
 
 def option_problems(normal_force: float, wheel_radius: float | None, strips: int) -> list[str]:
     """What is wrong with the options (one line each, naming the option and the allowed range)."""
-    from .scenarios import check
-
     problems = []
     if not (math.isfinite(normal_force) and 0.0 < normal_force <= 5e5):
         problems.append(f"--normal-force = {normal_force!r}: outside the allowed range (0, 500000] N")
@@ -44,9 +53,6 @@ def option_problems(normal_force: float, wheel_radius: float | None, strips: int
 
 def filters(params, normal_force: float, wheel_radius: float, strips: int) -> dict[str, Any]:
     """The contact filter of the contact by every method (:data:`COLUMNS`), on :data:`BANDS`."""
-    from railrough.components.contact.elastic import elastic_from_params
-    from railrough.components.contact.filter import contact_filter
-
     el = elastic_from_params(params)
     out = {m: contact_filter(m, list(BANDS), normal_force, wheel_radius, params.contact.transverse_radius_m,
                              el.e_star, params.contact.width_m, strips) for m in COLUMNS}
@@ -57,8 +63,6 @@ def filters(params, normal_force: float, wheel_radius: float, strips: int) -> di
 def agreement(result: dict[str, Any], tolerance_dB: float = 3.0) -> list[str]:
     """Where the DPRS and the other methods agree within ``tolerance_dB``: the shortest wavelength down to which
     every longer band agrees, and the largest difference beyond it."""
-    import numpy as np
-
     f = result["filters"]
     cm = f["dprs"].nominal_wavelength_cm
     lines = []
@@ -90,10 +94,6 @@ def table(result: dict[str, Any]) -> str:
 
 def write_csv(path: Path, result: dict[str, Any]) -> Path:
     """``contact_filter.csv``: ``wavelength_cm`` and one column per method."""
-    import numpy as np
-
-    from .paper.output import save_csv
-
     f = result["filters"]
     cols = [f["dprs"].nominal_wavelength_cm] + [f[m].level_dB for m in COLUMNS]
     return save_csv(path, ",".join(["wavelength_cm"] + [COLUMNS[m][0] for m in COLUMNS]), np.column_stack(cols))
@@ -101,8 +101,6 @@ def write_csv(path: Path, result: dict[str, Any]) -> Path:
 
 def plot(path: Path, result: dict[str, Any], cnossos: dict[str, Any] | None = None) -> Path:
     """``contact_filter.png``: every method against the wavelength (decreasing to the right)."""
-    from .style import SINGLE, pyplot, save_png, wavelength_axis
-
     plt = pyplot()
     f = result["filters"]
     x = f["dprs"].nominal_wavelength_cm
@@ -124,12 +122,6 @@ def plot(path: Path, result: dict[str, Any], cnossos: dict[str, Any] | None = No
 def cnossos_comparison(params, strips: int = 8) -> dict[str, Any]:
     """The DPRS (and the DPRS of a patch twice the Hertzian length) for each load and diameter pair of the
     CNOSSOS-EU table, and the differences from it."""
-    import numpy as np
-
-    from railrough.components.contact.elastic import elastic_from_params
-    from railrough.components.contact.filter import band_filter, contact_filter, dprs_response
-    from railrough.components.noise import cnossos_contact_filter
-
     el = elastic_from_params(params)
     j, table_ = cnossos_contact_filter()
     cases = []
@@ -139,7 +131,6 @@ def cnossos_comparison(params, strips: int = 8) -> dict[str, Any]:
         double = band_filter(lambda k: dprs_response(k, 2.0 * dprs.half_length_m), j, 64)
         cases.append({"load_N": load, "diameter_m": diameter, "cnossos_dB": values, "dprs_dB": dprs.level_dB,
                       "dprs_2a_dB": double, "half_length_m": dprs.half_length_m})
-    from railrough.components.roughness import nominal_wavelength_cm
 
     return {"j": j, "wavelength_cm": np.asarray(nominal_wavelength_cm(j), dtype=float), "cases": cases,
             "transverse_radius_m": params.contact.transverse_radius_m}
@@ -147,8 +138,6 @@ def cnossos_comparison(params, strips: int = 8) -> dict[str, Any]:
 
 def cnossos_table(comparison: dict[str, Any], above_dB: float = -12.0) -> str:
     """Per pair: where the CNOSSOS-EU table rolls off and the DPRS does, and their differences."""
-    import numpy as np
-
     cm = comparison["wavelength_cm"]
     lines = [f"CNOSSOS-EU contact filter against the DPRS (rail head transverse radius "
              f"{comparison['transverse_radius_m']:g} m); differences where CNOSSOS-EU is above {above_dB:g} dB", "",
@@ -167,11 +156,9 @@ def cnossos_table(comparison: dict[str, Any], above_dB: float = -12.0) -> str:
 
 def nearest(comparison: dict[str, Any], result: dict[str, Any]) -> dict[str, Any]:
     """The CNOSSOS-EU pair nearest the contact of ``result`` (in log load and log diameter), for :func:`plot`."""
-    import math as m
-
     def distance(c):
-        return (m.log(c["load_N"] / result["normal_force_N"]) ** 2
-                + m.log(c["diameter_m"] / (2.0 * result["wheel_radius_m"])) ** 2)
+        return (math.log(c["load_N"] / result["normal_force_N"]) ** 2
+                + math.log(c["diameter_m"] / (2.0 * result["wheel_radius_m"])) ** 2)
 
     best = min(comparison["cases"], key=distance)
     return {"wavelength_cm": comparison["wavelength_cm"],
@@ -180,10 +167,6 @@ def nearest(comparison: dict[str, Any], result: dict[str, Any]) -> dict[str, Any
 
 def write_cnossos_csv(path: Path, comparison: dict[str, Any]) -> Path:
     """``cnossos_contact_filter.csv``: per band, each pair's CNOSSOS-EU value, DPRS and DPRS with 2a."""
-    import numpy as np
-
-    from .paper.output import save_csv
-
     cols, names = [comparison["wavelength_cm"]], ["wavelength_cm"]
     for c in comparison["cases"]:
         tag = f"F{c['load_N'] / 1e3:g}kN_D{c['diameter_m'] * 1e3:g}mm"

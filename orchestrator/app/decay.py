@@ -11,7 +11,16 @@ figures in docs/track.md): :func:`decay_rates`, then ``decay.csv``
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
+
+import numpy as np
+
+from railrough.components.track.decay import track_decay_rates
+from railrough.components.track.model import TrackModel
+
+from .paper.output import save_csv
+from .style import LIMIT, SINGLE, pyplot, save_png
 
 __all__ = ["COLUMNS", "decay_rates", "write_csv", "table", "plot"]
 
@@ -22,15 +31,10 @@ COLUMNS = ("frequency_Hz", "bloch_dB_per_m", "bloch_near_dB_per_m", "en15461_mid
 
 def decay_rates(params, points_per_band: int):
     """The decay rates of the track of ``params`` (:func:`railrough.components.track.decay.track_decay_rates`)."""
-    from railrough.components.track.decay import track_decay_rates
-    from railrough.components.track.model import TrackModel
-
     return track_decay_rates(TrackModel.from_parameters(params), points_per_band=points_per_band)
 
 
 def _columns(rates):
-    import numpy as np
-
     return np.column_stack([rates.bands.nominal_Hz, rates.bloch_dB_per_m, rates.bloch_near_dB_per_m,
                             rates.en15461_midspan_dB_per_m, rates.en15461_sleeper_dB_per_m,
                             rates.iso3095_limit_dB_per_m, rates.far_drop_midspan_dB, rates.far_drop_sleeper_dB])
@@ -38,15 +42,11 @@ def _columns(rates):
 
 def write_csv(path: Path, rates) -> Path:
     """``decay.csv``: one row per band, the :data:`COLUMNS` (the limit NaN below 250 Hz)."""
-    from .paper.output import save_csv
-
     return save_csv(path, ",".join(COLUMNS), _columns(rates))
 
 
 def table(rates) -> str:
     """The figures as a Markdown table (what the command prints)."""
-    import math
-
     lines = ["| band (Hz) | Bloch (dB/m) | EN 15461, mid-span (dB/m) | EN 15461, above sleeper (dB/m) "
              "| ISO 3095 limit (dB/m) | meets the limit (Bloch / EN mid-span) |",
              "|---|---|---|---|---|---|"]
@@ -64,10 +64,6 @@ def table(rates) -> str:
 
 def plot(path: Path, rates) -> Path:
     """``decay.png``: both decay rates per band and the ISO 3095 limit, log scale, bands equidistant."""
-    import numpy as np
-
-    from .style import LIMIT, SINGLE, pyplot, save_png
-
     plt = pyplot()
     x = np.arange(rates.bands.nominal_Hz.size)
     fig, ax = plt.subplots(figsize=SINGLE)

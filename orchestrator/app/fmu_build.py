@@ -9,6 +9,8 @@ import sys
 from pathlib import Path
 from typing import Any, Sequence
 
+from railrough.fmus.build import cached_fmus
+
 __all__ = ["build_command", "build_fmus", "fmus_for"]
 
 
@@ -38,8 +40,6 @@ def build_fmus(out: Path, structure: dict[str, Any], quiet: bool = True) -> Path
 def fmus_for(structure: dict[str, Any], cache: str | Path | None = None) -> Path:
     """The folder of the FMUs of ``structure`` in the cache, built there if this build has none yet
     (:func:`railrough.fmus.build.cached_fmus`)."""
-    from railrough.fmus.build import cached_fmus
-
     offsets = structure.get("wheel_offsets") or None
     return cached_fmus(structure.get("grid_points") or None, None if offsets else structure.get("wheels") or None,
                        offsets, cache, structure.get("bays"))

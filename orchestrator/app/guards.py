@@ -8,6 +8,7 @@ stop signals say begins with the command's voice (``railrough run:``,
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 from typing import Callable
 
@@ -41,8 +42,6 @@ def remove_partial(folder: Path) -> None:
                 *folder.glob("checkpoints/.*.tmp")]:
         try:
             if tmp.is_dir():
-                import shutil
-
                 shutil.rmtree(tmp, ignore_errors=True)
             else:
                 tmp.unlink(missing_ok=True)

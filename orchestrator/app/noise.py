@@ -30,6 +30,14 @@ from typing import Any
 
 import numpy as np
 
+from railrough.components import noise
+from railrough.components.config import parameter_table as table
+from railrough.components.config.parameter_table import PHYSICS_SECTIONS, default_document
+from railrough.components.config.parameters import merge, parameters_from_document
+from railrough.components.contact.elastic import elastic_from_params
+from railrough.components.contact.filter import contact_filter
+from railrough.components.roughness import band_of_harmonics
+
 __all__ = ["NoiseBands", "noise_bands", "csv_columns", "VARIABLES", "settings_of", "filter_for"]
 
 #: netCDF variable -> (unit, long name, per block).
@@ -68,8 +76,6 @@ class NoiseBands:
 
 def settings_of(settings: dict[str, Any]) -> dict[str, Any]:
     """The run's ``[run.noise]`` settings (the defaults for results without them)."""
-    from railrough.components.config import parameter_table as table
-
     noise = dict(table.default_run()["noise"])
     noise.update(((settings.get("run") or {}).get("noise") or {}))
     return noise
@@ -77,9 +83,6 @@ def settings_of(settings: dict[str, Any]) -> dict[str, Any]:
 
 def _physics(settings: dict[str, Any]):
     """The scenario's parameter set (the defaults where the results hold no scenario)."""
-    from railrough.components.config.parameter_table import PHYSICS_SECTIONS, default_document
-    from railrough.components.config.parameters import merge, parameters_from_document
-
     given = settings.get("scenario") or {}
     return parameters_from_document(merge(default_document(), {s: v for s, v in given.items()
                                                                if s in PHYSICS_SECTIONS}))
@@ -89,8 +92,6 @@ def _physics(settings: dict[str, Any]):
 def filter_for(method: str, bands: tuple[int, ...], load_N: float, wheel_radius: float, transverse_radius: float,
                e_star: float, width: float, strips: int) -> np.ndarray:
     """The contact filter [dB] per band of one contact (kept per contact: a run has few loads)."""
-    from railrough.components.contact.filter import contact_filter
-
     out = contact_filter(method, list(bands), load_N, wheel_radius, transverse_radius, e_star, width, strips).level_dB
     out.flags.writeable = False
     return out
@@ -98,8 +99,6 @@ def filter_for(method: str, bands: tuple[int, ...], load_N: float, wheel_radius:
 
 def _resolved(bands: np.ndarray, points: int, period: float) -> np.ndarray:
     """Which bands hold a harmonic ``n = 1 .. N/2`` of the grid."""
-    from railrough.components.roughness import band_of_harmonics
-
     have = set(band_of_harmonics(np.arange(1, points // 2 + 1), period).tolist())
     return np.array([int(b) in have for b in bands])
 
@@ -111,9 +110,6 @@ def noise_bands(levels: np.ndarray, centres: np.ndarray, speed: np.ndarray | Non
     ``speed`` (blocks,) and ``loads`` (blocks, wheels) as recorded (None: the scenario's), ``settings`` the
     run's (``run.noise``, ``scenario``), ``points`` and ``period`` the grid's.
     """
-    from railrough.components import noise
-    from railrough.components.contact.elastic import elastic_from_params
-
     cfg = settings_of(settings)
     params = _physics(settings)
     bands = np.rint(10.0 * np.log10(np.asarray(centres, dtype=float))).astype(int)

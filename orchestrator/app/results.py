@@ -44,12 +44,15 @@ from __future__ import annotations
 import csv
 import json
 import os
+import textwrap
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from railrough.components.config import signal_table as signals
+from railrough.components.config.cell import Cell
+from railrough.components.config.parameters import CELL_LISTS
 
 from ..cosim.observers import MASTER_FIELDS
 from ..cosim.records import RecordLog
@@ -231,6 +234,7 @@ def define(ds, name: str, dims: tuple[str, ...], units: str, long_name: str, dty
 def write_netcdf(path: Path, log: RecordLog, constants: dict[str, np.ndarray], parameters: dict[str, Any],
                  settings: dict[str, Any]) -> Path:
     """``results.nc`` from the record log (module notes)."""
+    # xarray/netCDF4, loaded when results are read or written
     import netCDF4
 
     path = Path(path)
@@ -549,8 +553,6 @@ TITLE_WIDTH = 110
 
 def _subtitle(status: str) -> str:
     """A stopped run's status on at most two lines of the title's width: its first line, cut with an ellipsis."""
-    import textwrap
-
     lines = textwrap.wrap(status.splitlines()[0] if status else "", TITLE_WIDTH)
     if len(lines) > 2:
         lines = [lines[0], textwrap.shorten(" ".join(lines[1:]), TITLE_WIDTH, placeholder=" ...")]
@@ -564,9 +566,6 @@ def write_report(path: Path, log: RecordLog, constants: dict[str, np.ndarray], s
 
 def _cell(parameters: dict[str, Any]):
     """The cell of several bays the track FMU ran on (from its recorded ``cell.*`` parameters), or None."""
-    from railrough.components.config.cell import Cell
-    from railrough.components.config.parameters import CELL_LISTS
-
     key = "track.cell.{}".format
     bays = int(parameters.get(key("bays"), 1))
     if bays <= 1 or "track.sleeper.spacing_m" not in parameters:

@@ -21,11 +21,14 @@ import os
 import shutil
 import sys
 import time
+import traceback
 from pathlib import Path
 from typing import Any, Callable
 
 import railrough
+from railrough.fmus.build_info import build_annotation, structure_of
 
+from ..cosim.archives import Archive, ArchiveRefused
 from ..cosim.checkpoints import Checkpointer
 from ..cosim.guards import RunError, Watchdog
 from ..cosim.master import Master
@@ -36,8 +39,8 @@ from .guards import folder_lock, output_folder, remove_partial, stop_signals
 from .limits import Limits
 from .progress import phase, voice
 from .results import PLOTS, final_figures, write_results
-from .scenarios import shown
 from .scenario_system import system_from_scenario
+from .scenarios import shown
 from .slaves import open_slaves
 from .system import RailroughSystem, observed_roles, read_system, run_settings, write_system
 
@@ -98,10 +101,6 @@ def _structure_text(grid_points: Any, offsets: Any, bays: int = 1) -> str:
 
 def _check_built_for(directory: Path, models: list[str], structure: dict[str, Any], given: str | Path) -> None:
     """Refuse, in one line, FMUs of ``directory`` (``--fmus``) that railrough built for another structure."""
-    from railrough.fmus.build_info import build_annotation, structure_of
-
-    from ..cosim.archives import Archive, ArchiveRefused
-
     for model in models:
         try:
             with Archive(directory / f"{model}.fmu") as archive:
@@ -185,6 +184,7 @@ def _resume_hint(out: Path) -> str:
 
 def _execute(master: Master, out: Path, info: dict[str, Any], quiet: bool, max_blocks: int | None,
              plots: bool, setup_s: float, stop) -> RunResult:
+    # tqdm, loaded when progress is shown
     from tqdm import tqdm
 
     def timed_out() -> None:  # in the watchdog's thread: the slaves are stuck, do not call them
@@ -211,7 +211,6 @@ def _execute(master: Master, out: Path, info: dict[str, Any], quiet: bool, max_b
     except SlaveError as exc:
         failure = exc
     except Exception as exc:  # noqa: BLE001 - a defect anywhere still keeps the completed blocks
-        import traceback
 
         (out / "error.log").write_text(traceback.format_exc())
         failure = RunError(f"{type(exc).__name__}: {exc} (the traceback is in {out / 'error.log'})")

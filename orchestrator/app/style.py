@@ -60,6 +60,7 @@ OVER = {"linestyle": "none", "marker": "o", "markersize": 4, "markerfacecolor": 
 
 def pyplot():
     """``matplotlib.pyplot`` on the Agg backend with :data:`STYLE` installed."""
+    # matplotlib, loaded when a figure is drawn
     import matplotlib
 
     matplotlib.use("Agg")
@@ -97,6 +98,7 @@ def wavelength_axis(ax, wavelengths_cm, label: str = "one-third-octave band, nom
     label : str
         The axis label (the harmonic spectrum of a report shares the band panel's axis).
     """
+    # matplotlib, loaded when a figure is drawn
     from matplotlib.ticker import FixedLocator, NullFormatter
 
     ticks = sorted({float(v) for v in wavelengths_cm if v > 0}, reverse=True)

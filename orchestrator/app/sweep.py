@@ -489,6 +489,7 @@ def _finished(directory: Path) -> bool:
 
 
 def _error_text(exc: BaseException) -> str:
+    # the runs' machinery, loaded when cases run: `railrough sweep --dry-run` loads no numpy
     from ..cosim.slaves import SlaveError
 
     text = str(exc) if isinstance(exc, (SlaveError, ScenarioError)) else f"{type(exc).__name__}: {exc}"
@@ -512,6 +513,7 @@ def run_case(spec: Mapping[str, Any]) -> dict[str, Any]:
         ``start`` (``new`` or ``resumed``) and ``wall_time_s``; a failure's traceback is in
         ``error.txt`` of the case's folder.
     """
+    # the runs' machinery, loaded when cases run: `railrough sweep --dry-run` loads no numpy
     from ..cosim.checkpoints import Checkpointer, CheckpointError
     from .runner import resume, run
 
@@ -588,6 +590,7 @@ def _clear(out: Path) -> None:
 
 def _fmus(out: Path, plans: list[CasePlan]) -> dict[str, Path]:
     """The FMUs of each structure (built once, into ``out/fmus/<digest>``), by case name."""
+    # the runs' machinery, loaded when cases run: `railrough sweep --dry-run` loads no numpy
     from .fmu_build import build_fmus
 
     by_case = {}
@@ -607,6 +610,7 @@ def _fmus(out: Path, plans: list[CasePlan]) -> dict[str, Path]:
 def _cluster(cluster, workers: int, scheduler: str | None):
     """The open ``cluster`` as it is (left open), else a new :class:`~.sweep_cluster.SweepCluster`, closed after;
     a scheduler that cannot be reached is a :class:`SweepError`."""
+    # the runs' machinery, loaded when cases run: `railrough sweep --dry-run` loads no numpy
     from .sweep_cluster import SweepCluster, SweepClusterError
 
     if cluster is not None:
@@ -661,6 +665,7 @@ def run_sweep(sweep: Sweep, out: str | Path, workers: int | None = None, schedul
     SweepError
         ``resume`` of a folder without this sweep; a scheduler that cannot be reached.
     """
+    # the runs' machinery, loaded when cases run: `railrough sweep --dry-run` loads no numpy
     from tqdm import tqdm
 
     from .sweep_results import final_state, write_results

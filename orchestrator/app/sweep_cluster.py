@@ -105,6 +105,7 @@ class SweepCluster:
         return self
 
     def _connect(self) -> None:
+        # dask.distributed, loaded when a sweep runs on workers
         from distributed import Client
 
         try:
@@ -120,6 +121,7 @@ class SweepCluster:
                                     self.scheduler) from None
 
     def _start(self) -> None:
+        # dask.distributed, loaded when a sweep runs on workers
         from distributed import Client, LocalCluster
 
         self._environ = dict(os.environ)

@@ -41,6 +41,9 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 import railrough
+from railrough.components.config import parameter_table as table
+
+from .style import LIMIT, SINGLE, pyplot, save_png
 
 __all__ = ["combine", "final_state", "write_results", "quantity_values", "sweep_figure", "key_scale", "value_text", "VARIABLES"]
 
@@ -79,8 +82,6 @@ def _attributes(present: Sequence, name: str) -> dict[str, str]:
 
 def _key_attributes(key: str) -> dict[str, str]:
     """The CF attributes of a swept key's coordinate: its unit and meaning from the parameter table."""
-    from railrough.components.config import parameter_table as table
-
     try:
         d = table.by_key(key)
     except KeyError:
@@ -104,6 +105,7 @@ def _max_exceedance(exceedance: np.ndarray, cm: np.ndarray) -> tuple[np.ndarray,
 def final_state(directory: Path):
     """The last block of a case's results (an xarray Dataset, loaded), or None without readable results: what
     :func:`combine` takes of a finished case (a report's ``final``)."""
+    # xarray/netCDF4, loaded when results are read or written
     import xarray as xr
 
     path = Path(directory) / "results.nc"
@@ -120,6 +122,7 @@ def final_state(directory: Path):
 def combine(sweep, plans: Sequence, reports: Mapping[str, Mapping[str, Any]]):
     """The combined dataset of a sweep (module notes) from the cases' folders and their reports (a report's
     ``final``, :func:`final_state` read as the case finished, is taken instead of reading its folder again)."""
+    # xarray/netCDF4, loaded when results are read or written
     import xarray as xr
 
     shape = sweep.shape
@@ -272,8 +275,6 @@ def key_scale(key: str, values: Sequence[Any]) -> tuple[str, str, float]:
     """How a swept key is shown: its short name (parameter table), the unit with the SI prefix that suits its
     ``values`` (the smallest of them 1 or more: MN/m for 7e7 N/m; mm for lengths under 10 cm) and the factor to
     that unit."""
-    from railrough.components.config import parameter_table as table
-
     try:
         d = table.by_key(key)
     except KeyError:
@@ -310,16 +311,12 @@ def _numeric(values: Sequence[Any]) -> bool:
 
 
 def _plot(ds, sweep, plans: Sequence, path: Path) -> None:
-    from .style import save_png
-
     save_png(sweep_figure(ds, sweep, plans), path)
 
 
 def sweep_figure(ds, sweep, plans: Sequence):
     """``sweep.png`` as a matplotlib figure (module notes): the plot quantity against the swept key ``x``, one
     line per combination of the others, named and scaled as the parameter table names them."""
-    from .style import LIMIT, SINGLE, pyplot
-
     values, label = quantity_values(ds, sweep.quantity)
     values = values.reshape(len(plans))
     status = ds["status"].values.reshape(len(plans))

@@ -27,6 +27,8 @@ import traceback
 import railrough
 from railrough.errors import RailroughError, problems_of
 
+from ..app.progress import speak_as, voice
+from ..app.scenarios import shown
 from . import commands
 
 EPILOG = """examples:
@@ -70,8 +72,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def say(text: str, stream=None) -> None:
     """One line in the command's voice: ``railrough COMMAND: text``."""
-    from ..app.progress import voice
-
     print(f"{voice()}: {text}", file=stream or sys.stdout, flush=True)
 
 
@@ -85,8 +85,6 @@ def _partial(exc: BaseException) -> None:
 def _lines(exc: RailroughError) -> list[str]:
     """The lines that say ``exc``: one per problem, after its file's name where it names one, else after its
     lead (``refused: ``; ``failed: `` for a run that stopped with results)."""
-    from ..app.scenarios import shown
-
     source = getattr(exc, "source", None)
     lead = exc.lead or ("failed: " if getattr(exc, "partial", None) else "")
     return [f"{shown(source)}: {p}" if source else lead + p for p in problems_of(exc)]
@@ -98,8 +96,6 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    from ..app.progress import speak_as
-    from ..app.scenarios import shown
 
     speak_as(args.command)
     try:

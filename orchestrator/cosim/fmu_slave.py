@@ -69,6 +69,7 @@ class FmuSlave(Slave):
     """An FMU instance through :class:`fmpy.fmi2.FMU2Slave`."""
 
     def __init__(self, name: str, fmu: str | Path, unzip_dir: str | Path | None = None):
+        # fmpy, loaded when an FMU is opened: importing the engine stays light
         from fmpy import calloc, free, read_model_description
         from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
                                fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
@@ -117,6 +118,7 @@ class FmuSlave(Slave):
         _LIVE.add(self)
 
     def _call(self, call: str, fn, *args, **kwargs):
+        # fmpy, loaded when an FMU is opened: importing the engine stays light
         from fmpy.fmi1 import FMICallException
 
         start = self._call_start = len(self.messages)
@@ -214,6 +216,7 @@ class FmuSlave(Slave):
         ``fmi2Terminate`` if it was initialised (also after a discarded
         step), then ``fmi2FreeInstance``.
         """
+        # fmpy, loaded when an FMU is opened: importing the engine stays light
         from fmpy.fmi1 import FMICallException
 
         if self._fatal or self._freed:

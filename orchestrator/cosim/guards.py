@@ -116,7 +116,7 @@ class FolderLock:
         self._fh = None
 
     def __enter__(self) -> "FolderLock":
-        import fcntl
+        import fcntl  # POSIX only, loaded where a folder is locked
 
         fh = open(self.path, "a+")
         try:

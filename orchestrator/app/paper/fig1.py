@@ -15,6 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
+from railrough.components.track.model import TrackModel
+from railrough.components.track.receptance import contact_spring_receptance, rail_receptance, wheel_receptance
+
 from ..style import SINGLE, pyplot, save_png
 from .output import save_csv
 
@@ -26,9 +29,6 @@ COLUMNS = ("frequency_Hz", "rail_above_sleeper_m_N", "rail_midspan_m_N", "wheel_
 
 def compute(params, n: int = 400) -> np.ndarray:
     """Return the table of ``COLUMNS`` as an array of shape (n, 5)."""
-    from railrough.components.track.model import TrackModel
-    from railrough.components.track.receptance import contact_spring_receptance, rail_receptance, wheel_receptance
-
     model = TrackModel.from_parameters(params)
     f = np.geomspace(10.0, 3000.0, n)
     w = 2 * np.pi * f

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from railrough.components.track.interaction import WheelTrackInteraction
+
 from ..style import DOUBLE, pyplot, save_png
 from .output import save_csv
 
@@ -27,8 +29,6 @@ F_MAX_HZ = 3000.0
 
 def compute(params, speeds=SPEEDS_M_S):
     """Return ``{speed: InteractionResult}`` for a single wheel on a smooth rail."""
-    from railrough.components.track.interaction import WheelTrackInteraction
-
     single = params.replace(**{"operation.wheel_offsets_m": [0.0]})
     return {c: WheelTrackInteraction(single, speed=c).solve(None) for c in speeds}
 

@@ -19,6 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
+from railrough.components.contact.elastic import elastic_from_params
+from railrough.components.contact.hertz import hertz_line
+from railrough.components.contact.transient2d import rolling_2d
+
 from ..style import DOUBLE, OVER, pyplot, save_png
 
 DESCRIPTION = "transient 2D traction and slip velocity over a 40 mm, 10 um sinusoidal rail (40 m/s)"
@@ -30,10 +34,6 @@ TIMES_MS = (0.0, 0.25, 0.5, 0.75, 1.0)
 
 def compute(params, points_per_cm: int = 64):
     """Return ``{t_ms: (x_rel_m, traction_on_rail_Pa, slip_m_s)}`` for the five instants."""
-    from railrough.components.contact.elastic import elastic_from_params
-    from railrough.components.contact.hertz import hertz_line
-    from railrough.components.contact.transient2d import rolling_2d
-
     c = params.contact
     V = params.operation.speed_m_s
     el = elastic_from_params(params)

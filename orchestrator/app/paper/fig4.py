@@ -19,6 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
+from railrough.components.contact.wear import fastsim_wear_rate_map, passage_wear
+from railrough.components.track.interaction import WheelTrackInteraction
+
 from ..style import SINGLE, pyplot, save_png
 
 DESCRIPTION = "FASTSIM local wear-rate map at the maximum force and one-passage wear, 2D vs FASTSIM (40 m/s)"
@@ -26,16 +29,12 @@ DESCRIPTION = "FASTSIM local wear-rate map at the maximum force and one-passage 
 
 def smooth_rail_force(params):
     """Positions (N,) and normal force (W, N) of the wheels on the smooth rail."""
-    from railrough.components.track.interaction import WheelTrackInteraction
-
     res = WheelTrackInteraction(params).solve(None)
     return np.asarray(res.x, dtype=float), np.atleast_2d(np.asarray(res.force, dtype=float))
 
 
 def compute(params, x=None, force=None):
     """The data of both panels; ``x``, ``force`` default to the smooth-rail interaction."""
-    from railrough.components.contact.wear import fastsim_wear_rate_map, passage_wear
-
     if force is None:
         x, force = smooth_rail_force(params)
     force = np.atleast_2d(force)[:1]

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from railrough.components.track.interaction import WheelTrackInteraction
+
 from ..style import DOUBLE, pyplot, save_png
 from .growth import grow
 from .output import save_csv
@@ -22,8 +24,6 @@ SPEEDS = (20.0, 40.0)
 
 def make(out_dir: Path, params) -> list[Path]:
     plt = pyplot()
-
-    from railrough.components.track.interaction import WheelTrackInteraction
 
     rows, runs = [], {}
     for c in SPEEDS:

@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ....components.track.model import TrackModel
+from ....components.track.receptance import rail_receptance
 from ..style import DOUBLE, pyplot, save_png
 from .growth import PASSAGES, final_spectrum, grow
 from .output import save_csv
@@ -42,9 +44,6 @@ def cross_receptance_ratio(params, frequency_Hz: float, distance_m: float) -> fl
 
     How strongly a wheel ``distance_m`` behind feels another's force at ``frequency_Hz``.
     """
-    from ....components.track.model import TrackModel
-    from ....components.track.receptance import rail_receptance
-
     model = TrackModel.from_parameters(params)
     omega = np.array([2 * np.pi * frequency_Hz])
     return float(abs(rail_receptance(model, omega, 0.0, distance_m)[0]) / abs(rail_receptance(model, omega, 0.0, 0.0)[0]))

@@ -12,15 +12,19 @@ from typing import Any
 
 import numpy as np
 
+from railrough.components.config.parameters import apply_dotted
+from railrough.components.config.scenario import toml_text
+from railrough.components.track.model import TrackModel
+from railrough.components.track.receptance import rail_receptance
+
+from ..runner import run
+
 PASSAGES = 100_000
 BLOCK = 10_000
 
 
 def scenario_text(settings: dict[str, Any]) -> str:
     """TOML of dotted keys, e.g. ``{"operation.speed_m_s": 20.0, "run.traffic.mix": [{"share": 1.0}]}``."""
-    from railrough.components.config.parameters import apply_dotted
-    from railrough.components.config.scenario import toml_text
-
     return toml_text(apply_dotted({}, settings))
 
 
@@ -31,9 +35,8 @@ PAPER_CONTACT = {"contact.model": "carter"}
 def grow(work: Path, name: str, settings: dict[str, Any], passages: int = PASSAGES,
          block: int = BLOCK):
     """Run one growth scenario in ``work/name`` and return its results as an xarray Dataset."""
+    # xarray/netCDF4, loaded when results are read or written
     import xarray as xr
-
-    from ..runner import run
 
     out = Path(work) / name
     out.mkdir(parents=True, exist_ok=True)
@@ -56,9 +59,6 @@ def final_spectrum(ds) -> tuple[np.ndarray, np.ndarray]:
 
 def pinned_pinned_Hz(params) -> float:
     """First pinned-pinned frequency: the mid-span receptance peak between 800 Hz and 1.4 kHz."""
-    from railrough.components.track.model import TrackModel
-    from railrough.components.track.receptance import rail_receptance
-
     model = TrackModel.from_parameters(params)
     f = np.linspace(800.0, 1400.0, 1201)
     h = np.abs(rail_receptance(model, 2 * np.pi * f, 0.5 * model.spacing))

@@ -14,6 +14,11 @@ from typing import Callable
 
 import numpy as np
 
+from railrough.components.contact.wear import RELAXED_MODELS, passage_wear, wear_relaxation
+from railrough.components.roughness import band_levels, integrate_block
+
+from ..paper.growth import PAPER_CONTACT
+
 __all__ = ["grow", "own_damping", "paper_contact", "one_wheel", "cell_levels", "band_at"]
 
 
@@ -33,9 +38,6 @@ def grow(params, interaction, passages: float, blocks: int, place: Callable[[int
     initial : ndarray, optional
         The profile at the start (default: smooth).
     """
-    from railrough.components.contact.wear import passage_wear
-    from railrough.components.roughness import integrate_block
-
     period = interaction.L if interaction.cell is not None else None
     r = np.zeros(interaction.N) if initial is None else np.asarray(initial, dtype=float).copy()
     xi = np.full(1, params.contact.creepage_long)
@@ -55,8 +57,6 @@ def own_damping(params, interaction, place: Callable[[int, np.ndarray], np.ndarr
     """What the store of a run integrates implicitly (:func:`~railrough.components.contact.wear.wear_relaxation`),
     for the wheels of ``interaction`` as ``place`` adds their wear: ``sum_w P_w T_w``, with ``P_w`` the transform
     of ``place`` (linear and shift-invariant: a shift of the wheel's wear).  None for an explicit model."""
-    from railrough.components.contact.wear import RELAXED_MODELS, wear_relaxation
-
     if params.contact.model not in RELAXED_MODELS:
         return None
     N, wheels = interaction.N, interaction.offsets.size
@@ -73,8 +73,6 @@ def own_damping(params, interaction, place: Callable[[int, np.ndarray], np.ndarr
 def paper_contact(params, settings=None):
     """``params`` with the paper's contact (:data:`~railrough.orchestrator.app.paper.growth.PAPER_CONTACT`) unless
     the scenario's ``settings`` name one: the studies whose figures are those of the paper's model."""
-    from ..paper.growth import PAPER_CONTACT
-
     return params if "contact.model" in (settings or {}) else params.replace(**PAPER_CONTACT)
 
 
@@ -88,8 +86,6 @@ def cell_levels(profile: np.ndarray, bays: int, spacing: float, equal: bool):
     """The one-third-octave bands over a cell of ``bays`` bays of mean ``spacing`` [m]: their nominal wavelengths
     [cm] and levels [dB].  For ``equal`` bays (the single bay repeated) only the bay's harmonics hold roughness:
     each band takes the bay's own level, NaN where the bay has no harmonic (the others' round-off is no level)."""
-    from railrough.components.roughness import band_levels
-
     b = band_levels(profile, bays * spacing)
     if not equal:
         return b.nominal_wavelength_cm, b.level_dB

@@ -29,6 +29,9 @@ from typing import Any
 
 import numpy as np
 
+from railrough.components.roughness import harmonic_spectrum
+from railrough.components.track.interaction import WheelTrackInteraction
+
 from ..paper.fig8 import CLASS87_OFFSETS_M, K_MAX, SPEEDS, compare
 from ..paper.output import save_csv
 from ..style import DOUBLE, pyplot, save_png
@@ -43,8 +46,6 @@ BLOCKS = 10
 
 
 def _interaction(params, variant: str):
-    from railrough.components.track.interaction import WheelTrackInteraction
-
     interaction = WheelTrackInteraction(params)
     if variant == "roughness under the first wheel":
         first = interaction.roughness_harmonics
@@ -69,8 +70,6 @@ def grow(params, offsets, variant: str, wheel_passages: int = WHEEL_PASSAGES, bl
 
 def compute(params, speeds=SPEEDS, variants=VARIANTS, **kwargs) -> dict[str, Any]:
     """Spectra and comparisons of every variant at every speed."""
-    from railrough.components.roughness import harmonic_spectrum
-
     L = params.sleeper.spacing_m
     out = {"spectra": {}, "summary": []}
     for c in speeds:

@@ -63,9 +63,15 @@ from typing import Any
 
 import numpy as np
 
+from railrough.components.config.parameters import apply_dotted
+from railrough.components.config.scenario import toml_text
+from railrough.components.roughness import range_peak_to_valley
+
+from ...cosim.guards import RunError
 from ..paper.growth import pinned_pinned_Hz
 from ..paper.output import save_csv
 from ..style import PAGE, pyplot, save_png
+from ..sweep import read_sweep, run_sweep
 
 DESCRIPTION = ("a grinding cycle: 10^7 passages for a soft, Table 1's and a stiff pad at 30-80 m/s from a smooth "
                "and an ISO 3095 rail; growth rates, fastest-growing wavelength, passages to the limits")
@@ -105,8 +111,6 @@ def read_limits(path: str | Path) -> dict[tuple[float, float], float]:
     RunError
         A file that cannot be read, a range that is not one of :data:`RANGES_MM`, a limit outside (0, 1] mm.
     """
-    from ...cosim.guards import RunError
-
     path = Path(path)
     try:
         rows = np.atleast_2d(np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2))
@@ -163,8 +167,6 @@ def first_passages(passages: np.ndarray, over: np.ndarray) -> float:
 
 def analyse(ds, limits: dict[tuple[float, float], float] | None = None) -> dict[str, Any]:
     """The study's quantities of one run's results (an xarray Dataset of ``results.nc``)."""
-    from railrough.components.roughness import range_peak_to_valley
-
     passages = ds["passages"].values.astype(float)
     speed = float(ds["speed_m_s"].values[-1])
     axle_t = 2.0 * ds["static_load_N"].values.mean(axis=-1) / G / 1e3  # per block [t]; NaN before the first
@@ -208,9 +210,6 @@ def analyse(ds, limits: dict[tuple[float, float], float] | None = None) -> dict[
 
 
 def _sweep_document(base: dict[str, Any], pads, speeds, initial) -> str:
-    from railrough.components.config.parameters import apply_dotted
-    from railrough.components.config.scenario import toml_text
-
     document = {"base": apply_dotted({}, base),
                 "sweep": {"mode": "grid", "backend": "local", "plots": False,
                           "keys": {"pad.stiffness_N_m": list(pads), "operation.speed_m_s": list(speeds),
@@ -222,9 +221,6 @@ def compare(out_dir: Path, params, settings: dict[str, Any] | None = None, passa
             block: float = BLOCK, speeds=SPEEDS, pads=None, initial=INITIAL, workers: int | None = None,
             limits: str | None = None, quiet: bool = True) -> dict[str, Any]:
     """Run (or resume) every case of the study and analyse it (module notes)."""
-    from ...cosim.guards import RunError
-    from ..sweep import read_sweep, run_sweep
-
     table1 = float(params.pad.stiffness_N_m)
     pads = tuple(sorted({float(p) for p in (pads if pads is not None else (SOFT, table1, STIFF))}))
     speeds, initial = tuple(float(v) for v in speeds), tuple(initial)
@@ -251,6 +247,7 @@ def compare(out_dir: Path, params, settings: dict[str, Any] | None = None, passa
 def collect(work: Path, params, limits: dict[tuple[float, float], float] | None = None,
             failed: dict[str, str] | None = None) -> dict[str, Any]:
     """The study's quantities from the runs of a sweep folder ``work`` (its ``sweep.json`` and cases' results)."""
+    # xarray/netCDF4, loaded when results are read or written
     import xarray as xr
 
     plan = json.loads((Path(work) / "sweep.json").read_text())

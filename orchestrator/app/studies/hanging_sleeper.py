@@ -22,6 +22,11 @@ from typing import Any
 
 import numpy as np
 
+from railrough.components.config.cell import Cell
+from railrough.components.roughness import rms
+from railrough.components.track.interaction import WheelTrackInteraction
+from railrough.components.track.operator_cache import OperatorCache
+
 from ..paper.output import save_csv
 from ..progress import phase
 from ..style import WIDE, pyplot, save_png, wavelength_axis
@@ -41,8 +46,6 @@ CASES = {"on ballast": 1.0, "voided": VOIDED, "hanging": 0.0}
 
 def cell_for(ballast: float, bays: int, spacing: float):
     """The cell of a case: equal bays, the first support on ``ballast`` times the track's ballast."""
-    from railrough.components.config.cell import Cell
-
     return Cell.uniform(bays, spacing) if ballast == 1.0 else Cell(
         (spacing,) * bays, (), (ballast,) + (1.0,) * (bays - 1))
 
@@ -53,10 +56,6 @@ def _per_bay(values: np.ndarray, bays: int) -> np.ndarray:
 
 def compute(out_dir: Path, params, bays: int = BAYS, min_wavelength_m: float = MIN_WAVELENGTH_M,
             passages: float = PASSAGES, blocks: int = BLOCKS) -> dict[str, Any]:
-    from railrough.components.roughness import rms
-    from railrough.components.track.interaction import WheelTrackInteraction
-    from railrough.components.track.operator_cache import OperatorCache
-
     p = loop.one_wheel(params, SPEED_M_S, min_wavelength_m)
     cache = OperatorCache(Path(out_dir) / "hanging_sleeper_runs" / "operators")
     L = p.sleeper.spacing_m

@@ -35,13 +35,21 @@ answer.
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from railrough.components.noise import frequency_band, track_noise_indicator
+from railrough.components.track.decay import track_decay_rates
+from railrough.components.track.model import TrackModel
+
+from ...cosim.guards import RunError
+from ...cosim.slaves import SlaveError
 from ..paper.growth import scenario_text
 from ..paper.output import save_csv
+from ..runner import run as run_scenario
 from ..style import PAGE, pyplot, save_png, wavelength_axis
 
 DESCRIPTION = ("pad stiffness 50 MN/m to 2 GN/m at 40 m/s: decay rate, roughness after 10^5 and 10^6 passages, "
@@ -58,11 +66,8 @@ WHEEL = "disc"
 
 def _run(work: Path, name: str, settings: dict[str, Any]):
     """One growth run in ``work/name``; its results (all blocks) and the reason it stopped (None if it finished)."""
+    # xarray/netCDF4, loaded when results are read or written
     import xarray as xr
-
-    from ...cosim.guards import RunError
-    from ...cosim.slaves import SlaveError
-    from ..runner import run
 
     out = Path(work) / name
     out.mkdir(parents=True, exist_ok=True)
@@ -70,7 +75,7 @@ def _run(work: Path, name: str, settings: dict[str, Any]):
     scenario.write_text(scenario_text(settings))
     stopped = None
     try:
-        run(scenario, out, backend="local", quiet=True, plots=False)
+        run_scenario(scenario, out, backend="local", quiet=True, plots=False)
     except (RunError, SlaveError) as exc:
         stopped = str(exc).splitlines()[0]
     with xr.open_dataset(out / "results.nc") as ds:
@@ -79,17 +84,12 @@ def _run(work: Path, name: str, settings: dict[str, Any]):
 
 def decay_rates(params, pad: float, points_per_band: int):
     """EN 15461 decay rates of the track with the pad ``pad`` [N/m]."""
-    from railrough.components.track.decay import track_decay_rates
-    from railrough.components.track.model import TrackModel
-
     return track_decay_rates(TrackModel.from_parameters(params.replace(**{"pad.stiffness_N_m": pad})),
                              points_per_band=points_per_band)
 
 
 def _decay_at(rates, f_Hz: np.ndarray) -> np.ndarray:
     """The mid-span EN 15461 rate in the frequency band of each ``f`` (NaN outside 100 Hz - 5 kHz)."""
-    from railrough.components.noise import frequency_band
-
     table = dict(zip(rates.bands.j.tolist(), rates.en15461_midspan_dB_per_m.tolist()))
     n = frequency_band(f_Hz)
     return np.array([table.get(int(b), np.nan) if np.isfinite(b) else np.nan
@@ -99,8 +99,6 @@ def _decay_at(rates, f_Hz: np.ndarray) -> np.ndarray:
 def compare(out_dir: Path, params, settings: dict[str, Any] | None = None, pads=PADS, passages: int = PASSAGES,
             block: int = BLOCK, points_per_band: int = 48, initial=INITIAL) -> dict[str, Any]:
     """Every run and decay rate of the study, and the indicators (module notes)."""
-    from railrough.components.noise import track_noise_indicator
-
     given = dict(settings or {})
     wheel = given.get("run.noise.wheel_roughness", WHEEL)
     work = Path(out_dir) / "pad_tradeoff_runs"
@@ -183,8 +181,6 @@ def answer(result: dict[str, Any]) -> list[str]:
 
 
 def make(out_dir: Path, params, settings: dict[str, Any] | None = None, **kwargs) -> list[Path]:
-    import time
-
     t0 = time.perf_counter()
     r = compare(out_dir, params, settings, **kwargs)
     out = Path(out_dir)

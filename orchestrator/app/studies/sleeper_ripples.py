@@ -26,6 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from railrough.components.track.interaction import WheelTrackInteraction
+
 from ..paper.growth import grow
 from ..paper.output import save_csv
 from ..style import WIDE, pyplot, save_png
@@ -53,8 +55,6 @@ def _band(r: np.ndarray, length_m: float, shortest: float, longest: float) -> np
 def force_ripples(params) -> tuple[float, float]:
     """The rms of the 5-20 mm part of the normal force on the smooth rail [N]: within ``NEAR_M`` of the sleeper
     (either side), and over the rest of the bay."""
-    from railrough.components.track.interaction import WheelTrackInteraction
-
     n, length = params.numerics.grid_points, params.sleeper.spacing_m
     force = np.asarray(WheelTrackInteraction(params).solve(np.zeros(n)).force)[0]
     x = np.arange(n) * length / n

@@ -23,6 +23,11 @@ from typing import Any
 
 import numpy as np
 
+from railrough.components.config.cell import Cell
+from railrough.components.roughness import rms
+from railrough.components.track.interaction import WheelTrackInteraction
+from railrough.components.track.operator_cache import OperatorCache
+
 from ..paper.output import save_csv
 from ..progress import phase
 from ..style import WIDE, pyplot, save_png, wavelength_axis
@@ -45,8 +50,6 @@ REPORTED_CM = (100.0, 80.0, 63.0, 50.0, 40.0, 31.5, 25.0, 20.0, 4.0)
 
 def cell_for(kind: str, scatter: float, seed: int, spacing: float, bays: int = BAYS):
     """The cell of a case; None for no scatter (the single bay, repeated over the cell)."""
-    from railrough.components.config.cell import Cell
-
     if scatter == 0.0:
         return None
     if kind == "spacing":
@@ -57,8 +60,6 @@ def cell_for(kind: str, scatter: float, seed: int, spacing: float, bays: int = B
 def grow_on(params, cell, cache, bays: int = BAYS, passages: float = PASSAGES, blocks: int = BLOCKS) -> np.ndarray:
     """The profile over the cell after the study's passages from a smooth rail (``cell`` None: the single
     bay's, repeated ``bays`` times, whose harmonics between the bay's are exactly 0)."""
-    from railrough.components.track.interaction import WheelTrackInteraction
-
     if cell is None:
         return np.tile(loop.grow(params, WheelTrackInteraction(params, cache=cache), passages, blocks), bays)
     return loop.grow(params, WheelTrackInteraction(params, cell=cell, cache=cache), passages, blocks)
@@ -67,9 +68,6 @@ def grow_on(params, cell, cache, bays: int = BAYS, passages: float = PASSAGES, b
 def compute(out_dir: Path, params, spacing=SPACING_SCATTER,
             pads=PAD_SCATTER, seeds=SEEDS, bays: int = BAYS, min_wavelength_m: float = MIN_WAVELENGTH_M,
             passages: float = PASSAGES, blocks: int = BLOCKS) -> dict[str, Any]:
-    from railrough.components.roughness import rms
-    from railrough.components.track.operator_cache import OperatorCache
-
     p = loop.one_wheel(params, SPEED_M_S, min_wavelength_m)
     cache = OperatorCache(Path(out_dir) / "sleeper_scatter_runs" / "operators")
     L = p.sleeper.spacing_m

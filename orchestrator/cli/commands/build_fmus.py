@@ -5,6 +5,10 @@ from __future__ import annotations
 import argparse
 import subprocess
 
+from ...app.guards import RunError, output_folder
+from ...app.scenarios import MAX_WHEELS, load_scenario, structure_problems
+from ..main import say
+
 EPILOG = """examples:
   railrough build-fmus --out fmus/
   railrough build-fmus --out fmus4/ --wheels 4     Class 87 offsets 0, 3.3, 10, 13.3 m
@@ -42,9 +46,6 @@ def _offsets(text: str | None) -> tuple[list[float] | None, list[str]]:
 
 
 def run(args) -> int:
-    from ...app.scenarios import MAX_WHEELS, load_scenario, structure_problems
-    from ..main import say
-
     offsets, problems = _offsets(args.wheel_offsets)
     grid, wheels, bays = args.grid_points, args.wheels, args.bays
     if args.scenario is not None:
@@ -55,8 +56,8 @@ def run(args) -> int:
     problems += structure_problems(grid, offsets, bays)
     if wheels is not None and not 1 <= wheels <= MAX_WHEELS:
         problems.append(f"--wheels = {wheels}: outside the allowed range [1, {MAX_WHEELS}]")
+    # the command's work, loaded when it runs: --help and the light commands load no numpy
     from ...app.fmu_build import build_command
-    from ...app.guards import RunError, output_folder
 
     try:
         output_folder(args.out)

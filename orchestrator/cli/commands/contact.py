@@ -8,6 +8,8 @@ import sys
 import tomllib
 
 from ...app.contact import MODELS, option_problems
+from ...app.scenarios import ScenarioError, default, load_scenario, saturation_warning
+from ..main import say
 
 EXAMPLES = """examples:
   railrough contact --model carter --normal-force 1e5
@@ -60,8 +62,6 @@ def _parse_overrides(items: list[str]) -> tuple[dict, list[str]]:
 def scenario_with(items: list[str]):
     """The default scenario with the ``--set`` overrides ``items``, its parameter set, and every problem (the
     scenario and the parameters None if invalid)."""
-    from ...app.scenarios import ScenarioError, load_scenario
-
     overrides, problems = _parse_overrides(items)
     sc = params = None
     try:
@@ -79,9 +79,6 @@ def parameters_with(items: list[str]):
 
 
 def run(args) -> int:
-    from ...app.scenarios import default, saturation_warning
-    from ..main import say
-
     sc, params, problems = scenario_with(args.set)
     model = args.model or (params.contact.model if params else default("contact.model"))
     problems += option_problems(args.normal_force, model, {"creepage_long": args.creepage_long,
@@ -90,6 +87,7 @@ def run(args) -> int:
         for problem in problems:
             say(problem)
         return 2
+    # the command's work, loaded when it runs: --help and the light commands load no numpy
     from ...app.contact import steady_contact
 
     if args.creepage_long is not None:

@@ -5,6 +5,10 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ...app.guards import output_folder
+from ..main import say
+from .contact import parameters_with
+
 EPILOG = """examples:
   railrough contact-filter --normal-force 1e5 --wheel-radius 0.575
   railrough contact-filter --normal-force 5e4 --wheel-radius 0.46 --out out/filter --cnossos
@@ -43,22 +47,19 @@ def register(sub) -> None:
 
 
 def _fail(problems: list[str]) -> int:
-    from ..main import say
-
     for problem in problems:
         say(problem, sys.stderr)
     return 1
 
 
 def run(args) -> int:
+    # the command's work, loaded when it runs: --help and the light commands load no numpy
     from ...app.contact_filter import option_problems
-    from .contact import parameters_with
 
     params, problems = parameters_with(args.set)
     problems += option_problems(args.normal_force, args.wheel_radius, args.strips)
     if problems:
         return _fail(problems)
-    from ...app.guards import output_folder
 
     out = output_folder(args.out) if args.out else None  # a RunError: one line (cli.main)
 

@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import argparse
 
+from ...app.guards import output_folder
+from ...app.scenarios import load_scenario
+
 EPILOG = """examples:
   railrough decay                                   the embedded default (the paper's Table 1)
   railrough decay examples/soft_pad.toml --out out/soft
@@ -49,12 +52,10 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ...app.guards import output_folder
-    from ...app.scenarios import load_scenario
-
     params = load_scenario(args.scenario).parameters()  # a ScenarioError or RunError: one line (cli.main)
     out = output_folder(args.out)
 
+    # the command's work, loaded when it runs: --help and the light commands load no numpy
     from ...app.decay import decay_rates, plot, table, write_csv
 
     rates = decay_rates(params, args.points_per_band)

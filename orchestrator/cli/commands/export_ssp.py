@@ -19,6 +19,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    # the command's work, loaded when it runs: --help and the light commands load no numpy
     from ...app.runner import export_ssp
 
     print(export_ssp(args.scenario, args.out))  # a ScenarioError, RunError or ArchiveRefused: said by cli.main

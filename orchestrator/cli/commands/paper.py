@@ -12,6 +12,8 @@ import importlib
 from importlib import resources
 
 from ...app import paper
+from ...app.guards import output_folder
+from ...app.scenarios import load_scenario
 
 
 def _figures() -> dict[str, str]:
@@ -45,9 +47,6 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ...app.guards import output_folder
-    from ...app.scenarios import load_scenario
-
     params = load_scenario(args.scenario).parameters()  # a ScenarioError or RunError: one line (cli.main)
     out = output_folder(args.out)
     module = importlib.import_module(f"{paper.__name__}.{args.figure}")

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ...app.scenarios import reference
+
 
 def register(sub) -> None:
     p = sub.add_parser(
@@ -19,7 +21,5 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ...app.scenarios import reference
-
     print(reference(toml=args.toml), end="")
     return 0

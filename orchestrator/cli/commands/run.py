@@ -4,6 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+from pathlib import Path
+
+from ...app.scenarios import check, read_scenario, shown
+from ...cosim.guards import INTERRUPTED
+from ..main import say
 
 EPILOG = """examples:
   railrough run                                 the default: Table 1, one wheel at 40 m/s, smooth
@@ -67,24 +73,18 @@ SETTINGS = {"passages": ("--passages", "run.passages"), "block": ("--block", "ru
 
 
 def _refused_with_resume(args) -> list[str]:
-    from ...app.scenarios import shown
-
     return [shown(args.source) if dest == "source" else name for dest, name in OPTIONS.items()
             if getattr(args, dest, None) not in (None, False)]
 
 
 def _option_problems(args) -> list[str]:
     """The run settings given as options, each against its key's range, named by its option."""
-    from ...app.scenarios import check
-
     return [p for dest, (option, key) in SETTINGS.items() if getattr(args, dest, None) is not None
             for p in check(key, getattr(args, dest), option)]
 
 
 def summary(result: dict) -> list[str]:
     """The lines that close a run: what it did, its final state in rounded figures, the files it wrote."""
-    import math
-
     done = "finished" if result.get("finished") else "stopped"
     lines = [f"{done}: {result['passages']:,.0f} passages in {result['blocks']} blocks, "
              f"{result['wall_time_s']:.1f} s ({result['setup_time_s']:.1f} s set-up)"]
@@ -100,22 +100,17 @@ def summary(result: dict) -> list[str]:
         lines.append("final state: " + "; ".join(state))
     files = result.get("files", [])
     if files:
-        from pathlib import Path
-
         folder = Path(files[0]).parent
         lines.append(f"wrote in {folder}: " + ", ".join(Path(f).name for f in files))
     return lines
 
 
 def run(args) -> int:
-    from ...app.runner import resume, run as run_system
-    from ...app.scenarios import shown
-    from ...cosim.guards import INTERRUPTED
-    from ..main import say
+    # the command's work, loaded when it runs: --help and the light commands load no numpy
+    from ...app.runner import resume
+    from ...app.runner import run as run_system
 
     if args.source and args.source.endswith(".toml") and not args.resume:
-        from ...app.scenarios import read_scenario
-
         try:
             is_sweep = "sweep" in read_scenario(args.source)
         except Exception:  # noqa: BLE001 - the run's own check says what is wrong with the file

@@ -16,6 +16,9 @@ import importlib
 from importlib import resources
 
 from ...app import studies
+from ...app.guards import output_folder
+from ...app.scenarios import dotted_keys, load_scenario
+from ...cosim.guards import RunError
 
 
 def _literal(tree, name: str, default=None):
@@ -69,9 +72,6 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ...app.guards import output_folder
-    from ...app.scenarios import dotted_keys, load_scenario
-
     sc = load_scenario(args.scenario)  # a ScenarioError or RunError: one line (cli.main)
     out = output_folder(args.out)
     module = importlib.import_module(f"{studies.__name__}.{args.study.replace('-', '_')}")
@@ -80,8 +80,6 @@ def run(args) -> int:
     own = set(args.study_options[args.study])
     foreign = sorted(f for f, v in given.items() if v is not None and f not in own)
     if foreign:
-        from ...cosim.guards import RunError
-
         raise RunError(f"{', '.join(foreign)} belongs to another study ({args.study}'s options: "
                        f"{', '.join(sorted(own)) or 'none'})")
     options = {f.lstrip("-").replace("-", "_"): v for f, v in given.items() if v is not None}

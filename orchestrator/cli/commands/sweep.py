@@ -4,6 +4,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
+
+from ...app.guards import output_folder
+from ...app.progress import voice
+from ...app.scenarios import shown
+from ..main import say
 
 EPILOG = """sweep file (TOML; the format: railrough.orchestrator.app.sweep, README "Parameter sweeps"):
   base = "scenario.toml"                   a scenario file, or inline [base.pad] ... tables; none: Table 1
@@ -59,13 +65,8 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from pathlib import Path
-
-    from ...app.guards import output_folder
-    from ...app.progress import voice
-    from ...app.scenarios import shown
+    # the command's work, loaded when it runs: --help and the light commands load no numpy
     from ...app.sweep import plan, read_sweep, run_sweep
-    from ..main import say
 
     out = Path(args.out) if args.out else Path("out") / Path(args.sweep).stem
     sweep = read_sweep(args.sweep)  # a SweepError or ScenarioError: every problem, said by cli.main

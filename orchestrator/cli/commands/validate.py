@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import tempfile
+
+from ...app.scenarios import ScenarioError, load_scenario, read_scenario, shown
+from ..main import say
 
 EPILOG = """examples:
   railrough validate examples/soft_pad.toml
@@ -35,9 +39,6 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ...app.scenarios import ScenarioError, load_scenario, read_scenario, shown
-    from ..main import say
-
     status = 0
     for name in args.files:
         try:
@@ -58,9 +59,7 @@ def run(args) -> int:
 
 def _check_sweep(name: str) -> str:
     """The sweep file's base and every case through the scenario check (nothing written or run)."""
-    import tempfile
-
-    from ...app.scenarios import ScenarioError
+    # the command's work, loaded when it runs: --help and the light commands load no numpy
     from ...app.sweep import SweepError, plan, read_sweep
 
     try:
