@@ -137,7 +137,7 @@ MUTANTS = (
     Mutant("errors reach the host's logger only with debug logging on", "fmus/runtime/bridge.py",
            "if status == OK and not (self.debug", "if status <= ERROR and not (self.debug",
            ("tests/unit/test_fmu_bridge.py", "tests/integration/test_packaging.py")),
-    Mutant("a parameter outside its declared range is taken when it is set", "fmus/_base.py",
+    Mutant("a parameter outside its declared range is taken when it is set", "fmus/_values.py",
            "problems = self._structure_problems(name, value) + (check(value) if check is not None else [])",
            "problems = self._structure_problems(name, value)", ("tests/unit/test_fmu_bridge.py",)),
     Mutant("the inputs' start values are not checked when initialisation mode ends", "fmus/_base.py",

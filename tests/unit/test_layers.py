@@ -284,6 +284,22 @@ def test_the_floor_rule_refuses_an_import_upwards(tmp_path, monkeypatch):
         test_the_physics_packages_import_only_lower_floors()
 
 
+#: The most lines a class of railrough may have: a class a reader can hold in mind names one part.
+MAX_CLASS_LINES = 300
+
+
+def _class_lengths() -> dict[str, int]:
+    return {f"{module}.{node.name}": node.end_lineno - node.lineno + 1
+            for module, path in _all_modules().items() for node in ast.walk(ast.parse(path.read_text()))
+            if isinstance(node, ast.ClassDef)}
+
+
+def test_no_class_is_longer_than_a_reader_can_hold():
+    lengths = _class_lengths()
+    assert len(lengths) > 100 and lengths["railrough.fmus._base.RailroughSlave"] > 50
+    assert {name: n for name, n in lengths.items() if n > MAX_CLASS_LINES} == {}
+
+
 def _loaded_after(code: str) -> set[str]:
     probe = code + "\nimport sys\nprint(' '.join(sorted(sys.modules)))\n"
     proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=ROOT)
