@@ -1,0 +1,245 @@
+"""Rotational dynamics of a wheelset driven by the tangential forces of its wheels.
+
+The wheelset turns about its axle: wheel 1 rolls on the modelled rail, wheel 2 on the opposite one, joined
+by the axle's torsional stiffness ``k_t`` and damping ``c_t``; a drive (motor rotor and gears, or a brake
+disc), referred to the axle through its gear stage (inertia ``i^2 J_m``, coupling stiffness ``i^2 k_m``),
+may sit beside wheel 2.  The rail's tangential force ``F`` on a wheel (along the travel, the sign of the
+contact models: opposite to the creepage) acts at the wheel's radius ``R``: its torque on the wheel is
+``-R F``.  With the wheelset's rotation ``Omega = Omega_0 + theta'`` the longitudinal creepage is
+``xi = (V - Omega R) / V``, so a fluctuation of the rotation is one of the creepage,
+``delta xi = -R theta' / V``.
+
+The wheel passes the period ``Lc`` of the track in ``Lc / V``: a quantity along the passage is periodic in
+time, and its harmonic ``n`` (wavenumber ``2 pi n / Lc``) is a harmonic of the frequency
+``omega_n = 2 pi n V / Lc`` (the footing of the track's own response, Sheng et al. 2006 Sec. 2).  The
+wheelset responds per harmonic through its mobility ``Y(omega) = i omega (K + i omega C - omega^2 M)^-1``
+(:meth:`Wheelset.mobility`); the mean creepage (traction or braking) is the operating point and the mean
+torque is the drive's or the brake's, so harmonic 0 carries no fluctuation.  The creepage fluctuation of
+wheel 1 per unit fluctuation of its tangential force is then ``G_n = (R^2 / V) (Y_11 + s Y_12)``
+(:func:`creepage_gain`): ``s = 1`` when the opposite rail is the same as the modelled one (both wheels feel
+the same force), ``s = 0`` when it is smooth, where wheel 2's force follows its creepage only, by the
+contact's creep slope ``dF/dxi`` at the operating point: a damper ``R^2 |dF/dxi| / V`` on wheel 2.
+
+A wheel on its rail is damped the same way by its own creep force, ``R^2 |dF/dxi| / V``
+(``dF/dxi < 0``): the loop of creepage and force is stable below saturation and is closed by
+:func:`closed_loop`.
+
+The two-wheel torsional mode has ``f_0 = (1 / 2 pi) sqrt(k_t (J_1 + J_2) / (J_1 J_2))`` and the damping
+ratio ``zeta = c_t / (2 sqrt(k_t J_1 J_2 / (J_1 + J_2)))``.  The torsional modes of driven and braked
+wheelsets are among the constant-frequency mechanisms that fix the wavelength of corrugation (Grassie,
+Proc. IMechE F 223 (2009) 581-596; Grassie and Kalousek, Proc. IMechE F 207 (1993) 57-68).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ...errors import RailroughError
+
+__all__ = ["Wheelset", "WheelsetError", "OPPOSITE", "creepage_gain", "creepage_fluctuation", "closed_loop",
+           "LoopResult"]
+
+#: What the opposite rail is: the same as the modelled one, or smooth (:func:`creepage_gain`).
+OPPOSITE = ("smooth", "same")
+
+
+class WheelsetError(RailroughError, ValueError):
+    """A wheelset or a loop that cannot be built: ``problems`` name the quantity, its value and its range."""
+
+    def __init__(self, problems: list[str]):
+        super().__init__("; ".join(problems))
+        self.problems = problems
+
+
+@dataclass(frozen=True)
+class Wheelset:
+    """The rotational degrees of freedom of a wheelset (module notes).
+
+    Attributes
+    ----------
+    radius_m : float
+        Rolling radius ``R`` of both wheels [m].
+    wheel_inertia_kg_m2 : float
+        Polar moment of inertia of each wheel with its half of the axle, ``J_1 = J_2`` [kg m^2].
+    axle_stiffness_N_m_rad : float
+        Torsional stiffness ``k_t`` of the axle between the wheels [N m/rad].
+    axle_damping_ratio : float
+        Damping ratio ``zeta`` of the two-wheel torsional mode (sets ``c_t``).
+    drive_inertia_kg_m2 : float
+        Inertia of the drive referred to the axle, ``i^2 J_m`` [kg m^2]; 0: no drive.
+    drive_stiffness_N_m_rad : float
+        Torsional stiffness of the drive's coupling referred to the axle, ``i^2 k_m`` [N m/rad], between
+        the drive and wheel 2.
+    drive_damping_ratio : float
+        Damping ratio of the drive's coupling (on the drive against a fixed axle).
+    """
+
+    radius_m: float = 0.46
+    wheel_inertia_kg_m2: float = 60.0
+    axle_stiffness_N_m_rad: float = 5.5e6
+    axle_damping_ratio: float = 0.02
+    drive_inertia_kg_m2: float = 0.0
+    drive_stiffness_N_m_rad: float = 0.0
+    drive_damping_ratio: float = 0.0
+
+    def __post_init__(self):
+        problems = []
+        for name, lo in (("radius_m", 0.0), ("wheel_inertia_kg_m2", 0.0), ("axle_stiffness_N_m_rad", 0.0)):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > lo):
+                problems.append(f"wheelset.{name} = {v!r}: must be finite and > 0")
+        for name in ("axle_damping_ratio", "drive_inertia_kg_m2", "drive_stiffness_N_m_rad", "drive_damping_ratio"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0.0):
+                problems.append(f"wheelset.{name} = {v!r}: must be finite and >= 0")
+        if self.drive_inertia_kg_m2 > 0.0 and not self.drive_stiffness_N_m_rad > 0.0:
+            problems.append(f"wheelset.drive_stiffness_N_m_rad = {self.drive_stiffness_N_m_rad!r}: a drive "
+                            f"(drive_inertia_kg_m2 = {self.drive_inertia_kg_m2!r}) needs a coupling stiffness > 0")
+        if problems:
+            raise WheelsetError(problems)
+
+    @property
+    def has_drive(self) -> bool:
+        return self.drive_inertia_kg_m2 > 0.0
+
+    @property
+    def axle_damping_N_m_s_rad(self) -> float:
+        """``c_t = 2 zeta sqrt(k_t J_1 J_2 / (J_1 + J_2))``."""
+        J = self.wheel_inertia_kg_m2
+        return 2.0 * self.axle_damping_ratio * math.sqrt(self.axle_stiffness_N_m_rad * J / 2.0)
+
+    @property
+    def torsional_frequency_Hz(self) -> float:
+        """Undamped eigenfrequency of the two wheels twisting the axle (no drive, no creep)."""
+        J = self.wheel_inertia_kg_m2
+        return math.sqrt(self.axle_stiffness_N_m_rad * 2.0 / J) / (2.0 * math.pi)
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Mass, damping and stiffness matrices ``M, C, K`` of ``(theta_1, theta_2[, theta_drive])``."""
+        J, k, c = self.wheel_inertia_kg_m2, self.axle_stiffness_N_m_rad, self.axle_damping_N_m_s_rad
+        n = 3 if self.has_drive else 2
+        M, C, K = (np.zeros((n, n)) for _ in range(3))
+        M[0, 0] = M[1, 1] = J
+        twist = np.array([[1.0, -1.0], [-1.0, 1.0]])
+        K[:2, :2] += k * twist
+        C[:2, :2] += c * twist
+        if self.has_drive:
+            Jd, kd = self.drive_inertia_kg_m2, self.drive_stiffness_N_m_rad
+            cd = 2.0 * self.drive_damping_ratio * math.sqrt(kd * Jd)
+            M[2, 2] = Jd
+            K[np.ix_([1, 2], [1, 2])] += kd * twist
+            C[np.ix_([1, 2], [1, 2])] += cd * twist
+        return M, C, K
+
+    def mobility(self, omega, wheel_dampers=(0.0, 0.0)) -> np.ndarray:
+        """Angular velocity per torque, ``Y(omega) = i omega (K + i omega C - omega^2 M)^-1``, shape
+        ``omega.shape + (n, n)`` [rad/(s N m)], for ``omega != 0``; ``wheel_dampers`` [N m s/rad] are added on
+        the wheels (their rails' creep damping, ``R^2 |dF/dxi| / V``)."""
+        M, C, K = self.matrices()
+        C = C.copy()
+        C[0, 0] += wheel_dampers[0]
+        C[1, 1] += wheel_dampers[1]
+        w = np.asarray(omega, dtype=float)[..., None, None]
+        return 1j * w * np.linalg.inv(K + 1j * w * C - w * w * M)
+
+
+def _checked_loop_inputs(speed: float, period_m: float, opposite: str) -> None:
+    problems = []
+    if not (math.isfinite(speed) and speed > 0.0):
+        problems.append(f"speed = {speed!r} m/s: must be finite and > 0")
+    if not (math.isfinite(period_m) and period_m > 0.0):
+        problems.append(f"period_m = {period_m!r} m: must be finite and > 0")
+    if opposite not in OPPOSITE:
+        problems.append(f"opposite = {opposite!r}: must be one of {', '.join(OPPOSITE)}")
+    if problems:
+        raise WheelsetError(problems)
+
+
+def creepage_gain(wheelset: Wheelset, speed: float, period_m: float, points: int, opposite: str = "smooth",
+                  opposite_slope: float = 0.0) -> np.ndarray:
+    """``G_n`` for the harmonics ``n = 0 .. points // 2`` of the period: wheel 1's creepage fluctuation per unit
+    fluctuation of its tangential force [1/N] (module notes; ``G_0 = 0``).
+
+    ``opposite_slope`` is ``dF/dxi`` of wheel 2 at the operating point [N] (negative below saturation), used
+    when the opposite rail is smooth.
+    """
+    _checked_loop_inputs(speed, period_m, opposite)
+    n = np.arange(points // 2 + 1)
+    omega = 2.0 * math.pi * n[1:] * speed / period_m
+    R = wheelset.radius_m
+    damper = R * R * abs(float(opposite_slope)) / speed if opposite == "smooth" else 0.0
+    Y = wheelset.mobility(omega, (0.0, damper))
+    s = 1.0 if opposite == "same" else 0.0
+    G = np.zeros(n.size, dtype=complex)
+    G[1:] = R * R / speed * (Y[:, 0, 0] + s * Y[:, 0, 1])
+    return G
+
+
+def creepage_fluctuation(gain: np.ndarray, force) -> np.ndarray:
+    """Wheel 1's creepage fluctuation along the passage (N,) from its tangential force along it (N,) [N], by
+    the gains of :func:`creepage_gain` (the force's mean carries none)."""
+    F = np.asarray(force, dtype=float)
+    if F.ndim != 1 or F.size // 2 + 1 != gain.size:
+        raise WheelsetError([f"force: shape {F.shape}, the gains are for {gain.size} harmonics (N // 2 + 1)"])
+    return np.fft.irfft(gain * np.fft.rfft(F), n=F.size)
+
+
+@dataclass(frozen=True)
+class LoopResult:
+    """The closed loop of creepage and tangential force along a passage.
+
+    Attributes
+    ----------
+    creepage : (N,) array
+        Wheel 1's creepage along the passage (the mean one plus its fluctuation).
+    force : (N,) array
+        Its tangential force there [N] (the contact's, for that creepage).
+    iterations : int
+        Contact evaluations after the first.
+    change : float
+        The last iteration's largest change of the creepage.
+    """
+
+    creepage: np.ndarray
+    force: np.ndarray
+    iterations: int
+    change: float
+
+
+def closed_loop(tangential_force: Callable[[np.ndarray], np.ndarray], gain: np.ndarray, creepage: float,
+                points: int, tol: float = 1e-9, max_iterations: int = 50, slope_step: float = 1e-6) -> LoopResult:
+    """Solve ``delta xi = G [F(xi_0 + delta xi)]`` along the passage to ``tol`` (absolute creepage).
+
+    ``tangential_force(xi)`` is the contact's force of wheel 1 at each of the ``points`` grid points for the
+    creepage ``xi`` (N,) there.  Each iteration is a Newton step with the loop's Jacobian approximated per harmonic by the
+    mean creep slope ``k = mean dF/dxi`` (a finite difference of ``slope_step`` at the operating point):
+    ``delta xi <- delta xi - (r_n / (1 - G_n k))``, ``r = delta xi - G F``.  Exact for a contact whose slope
+    does not vary along the passage; otherwise it converges as the slope's variation allows.
+    """
+    if not math.isfinite(creepage):
+        raise WheelsetError([f"creepage = {creepage!r}: must be finite"])
+    N = int(points)
+    if N // 2 + 1 != gain.size:
+        raise WheelsetError([f"points = {points!r}: the gains are for {gain.size} harmonics (N // 2 + 1)"])
+    F0 = np.asarray(tangential_force(np.full(N, creepage)), dtype=float)
+    step = slope_step * (1.0 if creepage >= 0.0 else -1.0)
+    k = float(np.mean(np.asarray(tangential_force(np.full(N, creepage + step)), dtype=float) - F0) / step)
+    precondition = 1.0 - gain * k
+    dxi = np.zeros(N)
+    F = F0
+    change = math.inf
+    for it in range(max_iterations + 1):
+        residual = dxi - creepage_fluctuation(gain, F)
+        update = np.fft.irfft(np.fft.rfft(residual) / precondition, n=N)
+        dxi = dxi - update
+        change = float(np.max(np.abs(update)))
+        F = np.asarray(tangential_force(creepage + dxi), dtype=float)
+        if change <= tol:
+            return LoopResult(creepage + dxi, F, it + 1, change)
+    raise WheelsetError([f"the creepage and force loop did not converge to {tol:g} in {max_iterations} "
+                         f"iterations (last change {change:.3g}): the creep slope varies too much along the "
+                         "passage, or the wheelset is near an unstable point"])

@@ -1,0 +1,185 @@
+"""The wheelset's rotational dynamics (components/vehicle/wheelset.py) against closed forms of torsional
+oscillators, and its loop of creepage and tangential force against a time-stepping of the same wheelset."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from railrough.components.vehicle.wheelset import (Wheelset, WheelsetError, closed_loop, creepage_fluctuation,
+                                                   creepage_gain)
+
+WS = Wheelset(radius_m=0.46, wheel_inertia_kg_m2=57.0, axle_stiffness_N_m_rad=5.3e6, axle_damping_ratio=0.03)
+
+
+def _twist_receptance(ws, omega):
+    """Closed form: (theta_1 - theta_2) per torque pair (T, -T): 1 / (k - omega^2 J / 2 + i omega c)."""
+    return 1.0 / (ws.axle_stiffness_N_m_rad - omega**2 * ws.wheel_inertia_kg_m2 / 2
+                  + 1j * omega * ws.axle_damping_N_m_s_rad)
+
+
+def test_the_two_wheels_twist_the_axle_as_a_two_inertia_oscillator():
+    omega = np.array([3.0, 250.0, 431.0, 433.0, 900.0])  # away from and near the resonance (432 rad/s)
+    Y = WS.mobility(omega)
+    twist = (Y[:, 0, 0] - Y[:, 0, 1] - Y[:, 1, 0] + Y[:, 1, 1]) / (1j * omega)
+    np.testing.assert_allclose(twist, _twist_receptance(WS, omega), rtol=1e-9)
+    # a common torque turns both wheels together: the free rotation of the wheelset's inertia 2 J
+    common = (Y[:, 0, 0] + Y[:, 0, 1] + Y[:, 1, 0] + Y[:, 1, 1]) / 2
+    np.testing.assert_allclose(common, 2.0 / (1j * omega * 2 * WS.wheel_inertia_kg_m2), rtol=1e-10)
+
+
+def test_eigenfrequency_damping_and_static_compliance():
+    f0 = math.sqrt(2 * 5.3e6 / 57.0) / (2 * math.pi)
+    assert WS.torsional_frequency_Hz == pytest.approx(f0, rel=1e-12)
+    assert f0 == pytest.approx(68.6, abs=0.1)
+    omega = 2 * math.pi * np.linspace(0.5 * f0, 1.5 * f0, 200001)
+    Y = WS.mobility(omega)
+    mag = np.abs((Y[:, 0, 0] - Y[:, 0, 1] - Y[:, 1, 0] + Y[:, 1, 1]) / (1j * omega))
+    peak = omega[np.argmax(mag)]
+    assert peak / (2 * math.pi) == pytest.approx(f0 * math.sqrt(1 - 2 * 0.03**2), rel=1e-5)
+    half = omega[mag >= mag.max() / math.sqrt(2)]
+    assert (half[-1] - half[0]) / peak == pytest.approx(2 * 0.03, rel=2e-3)  # half-power bandwidth 2 zeta
+    low = WS.mobility(np.array([1.0]))[0]  # 1 rad/s: the inertia and damping terms are 6e-6 of k
+    assert ((low[0, 0] - low[0, 1] - low[1, 0] + low[1, 1]) / 1j).real == pytest.approx(1 / 5.3e6, rel=1e-4)
+
+
+def test_a_drive_on_a_stiff_axle_is_the_two_inertia_oscillator_of_wheelset_and_drive():
+    """k_t -> oo: the wheels turn as one inertia 2 J against the drive's i^2 J_m over i^2 k_m."""
+    ws = Wheelset(wheel_inertia_kg_m2=57.0, axle_stiffness_N_m_rad=1e13, drive_inertia_kg_m2=310.0,
+                  drive_stiffness_N_m_rad=2.4e6, drive_damping_ratio=0.0, axle_damping_ratio=0.0)
+    f = math.sqrt(2.4e6 * (2 * 57.0 + 310.0) / (2 * 57.0 * 310.0)) / (2 * math.pi)
+    omega = 2 * math.pi * np.array([0.7 * f, 0.97 * f, 1.03 * f, 1.4 * f])
+    Y = ws.mobility(omega)
+    # with no damping the response to a torque on wheel 1 changes sign through the resonance, and is
+    # that of the closed form: (K - w^2 J_d) / (i w (K (2J + J_d) - w^2 2J J_d)) for a torque on the 2J side
+    expected = (2.4e6 - omega**2 * 310.0) / (1j * omega * (2.4e6 * (2 * 57.0 + 310.0) - omega**2 * 2 * 57.0 * 310.0))
+    np.testing.assert_allclose(Y[:, 0, 0], expected, rtol=1e-4)  # the axle's own twist: 1e-6 of the wheels'
+
+
+@pytest.mark.parametrize("bad, named", [
+    (dict(radius_m=0.0), r"wheelset.radius_m = 0.0: must be finite and > 0"),
+    (dict(wheel_inertia_kg_m2=-1.0), r"wheelset.wheel_inertia_kg_m2 = -1.0"),
+    (dict(axle_damping_ratio=np.nan), r"wheelset.axle_damping_ratio = nan: must be finite and >= 0"),
+    (dict(drive_inertia_kg_m2=300.0), r"wheelset.drive_stiffness_N_m_rad = 0.0: a drive")])
+def test_a_wheelset_that_cannot_be_built_is_refused_by_name(bad, named):
+    with pytest.raises(WheelsetError, match=named):
+        Wheelset(**bad)
+
+
+def test_the_gain_is_the_wheel_s_mobility_at_each_harmonic_of_the_passage():
+    V, L, N = 37.0, 0.6, 96
+    G = creepage_gain(WS, V, L, N, "smooth", opposite_slope=-4.1e6)
+    assert G.shape == (N // 2 + 1,) and G[0] == 0
+    n = 7
+    omega = 2 * math.pi * n * V / L
+    Y = WS.mobility(np.array([omega]), (0.0, 0.46**2 * 4.1e6 / V))[0]
+    assert G[n] == pytest.approx(0.46**2 / V * Y[0, 0], rel=1e-12)
+    same = creepage_gain(WS, V, L, N, "same")
+    Y0 = WS.mobility(np.array([omega]))[0]
+    assert same[n] == pytest.approx(0.46**2 / V * (Y0[0, 0] + Y0[0, 1]), rel=1e-12)
+    with pytest.raises(WheelsetError, match="opposite = 'both'"):
+        creepage_gain(WS, V, L, N, "both")
+
+
+def _time_stepped(ws, speed, period, force_law, creepage0, periods=14, opposite_slope=0.0):
+    """The wheelset stepped in time through ``periods`` passages of the period with the tangential force
+    ``force_law(x, xi)`` on wheel 1 (x = V t along the period), wheel 2 on a smooth rail (its force a creep
+    damper of slope ``opposite_slope``), the drive's torque holding the mean creepage (adjusted until the
+    last passage's mean creepage fluctuation vanishes).  Returns wheel 1's creepage fluctuation at the grid
+    points of the last passage."""
+    M, C, K = ws.matrices()
+    n = M.shape[0]
+    R = ws.radius_m
+    c2 = R * R * abs(opposite_slope) / speed
+    Minv = np.linalg.inv(M)
+    T = period / speed
+
+    def run(drive):
+        def rhs(t, y):
+            th, om = y[:n], y[n:]
+            xi = creepage0 - R * om[0] / speed
+            torque = np.zeros(n)
+            torque[0] = -R * force_law((speed * t) % period, xi) + drive
+            torque[1] = -c2 * om[1]
+            return np.concatenate([om, Minv @ (torque - C @ om - K @ th)])
+
+        sol = solve_ivp(rhs, (0.0, periods * T), np.zeros(2 * n), method="LSODA", rtol=1e-10, atol=1e-14,
+                        dense_output=True, max_step=T / 200)
+        return sol
+
+    drive = R * force_law(np.array([0.0]), creepage0)[0]
+    points = 120
+    x = np.arange(points) * period / points
+    for _ in range(6):
+        sol = run(drive)
+        om = sol.sol((periods - 1) * T + x / speed)[n]
+        dxi = -R * om / speed
+        mean = dxi.mean()
+        if abs(mean) < 1e-10:
+            break
+        # the mean creepage moves by the mean torque over the wheels' creep damping
+        slope = (force_law(x, creepage0 + 1e-7) - force_law(x, creepage0)).mean() / 1e-7
+        drive -= mean * (slope * R - c2 * speed / R)  # the mean torques balance at the mean creepage
+    return x, dxi
+
+
+def _carter_law(mu=0.3, radius=0.46, e_star=1.15e11, width=0.01):
+    """Carter's line contact: F = -sgn(xi) mu N (1 - (1 - |xi| / xi_s)^2), xi_s = mu a / R (closed form)."""
+    def law(N):
+        def force(x, xi):
+            Nx = N(x)
+            a = np.sqrt(4 * (Nx / width) * radius / (math.pi * e_star))
+            xs = mu * a / radius
+            u = np.clip(np.abs(xi) / xs, 0.0, 1.0)
+            return -np.sign(xi) * mu * Nx * (1 - (1 - u) ** 2)
+        return force
+    return law
+
+
+@pytest.mark.slow
+def test_the_closed_loop_is_the_time_stepped_wheelset_s_steady_passage():
+    """A normal force varying along the passage (two harmonics, 60 kN +- 25 %), a mean traction creepage of
+    0.2 % (Carter's force law, saturation 0.44 %): the loop's creepage fluctuation is the one an ODE solver
+    finds after the transient (measured: 1.4e-8 of its peak; asserted 1e-5), and not the open loop's (61 %
+    off: the creep force damps the wheelset)."""
+    V, L, xi0 = 30.0, 0.6, -0.002
+    N0 = 6.0e4
+
+    def normal(x):
+        return N0 * (1 + 0.2 * np.sin(2 * np.pi * 3 * x / L + 0.4) + 0.05 * np.cos(2 * np.pi * 11 * x / L))
+
+    law = _carter_law()(normal)
+    points = 120
+    x = np.arange(points) * L / points
+    static = _carter_law()(lambda x: np.full_like(x, N0))  # wheel 2 on its smooth rail at the mean load
+    slope2 = (static(np.zeros(1), xi0 + 1e-7)[0] - static(np.zeros(1), xi0)[0]) / 1e-7
+    G = creepage_gain(WS, V, L, points, "smooth", opposite_slope=slope2)
+    loop = closed_loop(lambda xi: law(x, xi), G, xi0, points, tol=1e-13)
+    assert 2 <= loop.iterations <= 30
+    xs, stepped = _time_stepped(WS, V, L, law, xi0, opposite_slope=slope2)
+    dxi = loop.creepage - xi0
+    assert np.max(np.abs(dxi)) > 1e-5  # a real fluctuation: 0.5 % of the creepage or more
+    assert np.max(np.abs(dxi - stepped)) <= 1e-5 * np.max(np.abs(stepped))
+    open_loop = creepage_fluctuation(G, law(x, np.full(points, xi0)))
+    assert np.max(np.abs(open_loop - stepped)) > 0.3 * np.max(np.abs(stepped))
+
+
+def test_an_infinitely_heavy_wheelset_keeps_the_creepage_constant():
+    heavy = Wheelset(wheel_inertia_kg_m2=1e30, axle_stiffness_N_m_rad=1e30)
+    G = creepage_gain(heavy, 40.0, 0.6, 64, "smooth")
+    x = np.arange(64) * 0.6 / 64
+    law = _carter_law()(lambda x: 5e4 * (1 + 0.3 * np.sin(2 * np.pi * 5 * x / 0.6)))
+    loop = closed_loop(lambda xi: law(x, xi), G, 0.003, 64)
+    assert np.max(np.abs(loop.creepage - 0.003)) < 1e-20
+    np.testing.assert_array_equal(loop.force, law(x, np.full(64, 0.003)))
+
+
+def test_a_prescribed_force_harmonic_gives_the_creepage_of_its_gain():
+    V, L, N = 40.0, 0.6, 80
+    G = creepage_gain(WS, V, L, N, "same")
+    x = np.arange(N) * L / N
+    force = 1200.0 * np.cos(2 * np.pi * 9 * x / L - 0.3) + 7.0e3  # the mean carries no fluctuation
+    dxi = creepage_fluctuation(G, force)
+    expected = (1200.0 * np.abs(G[9]) * np.cos(2 * np.pi * 9 * x / L - 0.3 + np.angle(G[9])))
+    np.testing.assert_allclose(dxi, expected, atol=1e-12 * np.abs(G[9]) * 1200)
