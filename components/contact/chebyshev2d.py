@@ -167,8 +167,8 @@ class Patches:
     a_stick: np.ndarray
     stick_centre: np.ndarray
     stick_half_length: np.ndarray
-    creepage: float
-    sigma: float
+    creepage: np.ndarray
+    sigma: np.ndarray
     mu: float
     e_star: float
     wheel_x: np.ndarray
@@ -192,13 +192,11 @@ class Patches:
         Each interval is cut to the slip zone ``[b1, e]`` and integrated by Gauss-Legendre, so the
         work moves continuously with the patch's edge and the adhesion zone's.
         """
-        if self.creepage == 0.0:
-            return np.zeros(np.shape(lo))
         b1 = self.centre - self.half_length
         front = np.where(self.full_slip, self.centre + self.half_length, self.stick_start)
         a_ = np.maximum(np.asarray(lo, dtype=float), b1[:, None])
         b_ = np.minimum(np.asarray(hi, dtype=float), front[:, None])
-        span = np.clip(b_ - a_, 0.0, None)
+        span = np.where((self.creepage != 0.0)[:, None], np.clip(b_ - a_, 0.0, None), 0.0)  # no slip: no work
         gx, gw = np.polynomial.legendre.leggauss(points)
         out = np.zeros(span.shape)
         row, col = np.nonzero(span > 0.0)  # only the intervals that hold some of the slip zone
@@ -209,8 +207,8 @@ class Patches:
         tau = (xg - self.centre[row, None]) / self.half_length[row, None]
         p = np.maximum(0.5 * self.e_star * _pressure_at(self.a[row], tau), 0.0)
         h0s = xg / self.radius - self.profile.slope(self.wheel_x[row, None] + xg)
-        s = _slip(self.creepage, self.sigma, self.mu, xg, h0s, self.a_stick[row], self.stick_centre[row],
-                  self.stick_half_length[row], self.full_slip[row])
+        s = _slip(self.creepage[row, None], self.sigma[row, None], self.mu, xg, h0s, self.a_stick[row],
+                  self.stick_centre[row], self.stick_half_length[row], self.full_slip[row])
         out[row, col] = (self.mu * p * np.abs(s)) @ gw * 0.5 * sp
         return out
 
@@ -237,15 +235,17 @@ def _outside_series(a, t):
     return out
 
 
-def contacts(slope: ProfileSlope, wheel_x, force_per_width, radius: float, e_star: float, creepage: float,
+def contacts(slope: ProfileSlope, wheel_x, force_per_width, radius: float, e_star: float, creepage,
              mu: float, nodes: int = NODES) -> Patches:
     """The patch and steady rolling contact of the wheel at each position ``wheel_x`` (K,) [m].
 
-    ``force_per_width`` (K,) [N/m] > 0; ``radius`` the wheel's [m]; the profile is ``slope``'s.
+    ``force_per_width`` (K,) [N/m] > 0; ``radius`` the wheel's [m]; the profile is ``slope``'s;
+    ``creepage`` one longitudinal creepage for every position, or one per position (K,).
     """
     X = np.asarray(wheel_x, dtype=float)
     P = np.asarray(force_per_width, dtype=float)
     K = X.size
+    xi = np.broadcast_to(np.asarray(creepage, dtype=float), (K,))
     t, Tk = _nodes(nodes)
 
     def h0_slope(xr):  # xr relative to the wheel, (K, m)
@@ -293,11 +293,12 @@ def contacts(slope: ProfileSlope, wheel_x, force_per_width, radius: float, e_sta
 
     # --- the adhesion zone [e, b2]: a'_0 = |xi| / mu ---
     b1, b2 = c - w, c + w
-    target = abs(creepage) / mu
-    sigma = -np.sign(creepage)
+    target = np.abs(xi) / mu
+    sigma = -np.sign(xi)
+    rolling = xi != 0.0
 
     lo, hi = b1.copy(), b2.copy()  # f(b1) = a_0 - target < 0; f(b2) = h0'(b2) - target
-    full = (h0_slope(b2[:, None])[:, 0] - target <= 0.0) | (creepage == 0.0)  # no adhesion zone to find
+    full = (h0_slope(b2[:, None])[:, 0] - target <= 0.0) | ~rolling  # no adhesion zone to find
     # Carter's adhesion half-width for the patch's a_1 (w / R on the Hertz profile): c / w = 1 - target / a_1
     ratio = np.clip(1.0 - target / np.maximum(a[:, 1], 1e-300), 1e-6, 1.0 - 1e-6)
     e = np.where(full, b1, b2 - 2.0 * w * ratio)
@@ -309,7 +310,7 @@ def contacts(slope: ProfileSlope, wheel_x, force_per_width, radius: float, e_sta
         cc, ww = 0.5 * (er + b2[rows]), 0.5 * (b2[rows] - er)
         xs = cc[:, None] + ww[:, None] * t[None, :]
         d1, d2 = slope.both(X[rows, None] + xs)
-        f = (xs / radius - d1).mean(axis=1) - target
+        f = (xs / radius - d1).mean(axis=1) - target[rows]
         df = 0.5 * ((1.0 / radius - d2) * (1.0 - t[None, :])).mean(axis=1)
         lo[rows] = np.where(f < 0.0, er, lo[rows])
         hi[rows] = np.where(f >= 0.0, er, hi[rows])
@@ -317,7 +318,7 @@ def contacts(slope: ProfileSlope, wheel_x, force_per_width, radius: float, e_sta
             step = er - f / df
         inside = np.isfinite(step) & (step >= lo[rows]) & (step <= hi[rows])
         e[rows] = np.where(inside, step, 0.5 * (lo[rows] + hi[rows]))
-        rows = rows[(np.abs(f) > 1e-12 * max(target, 1e-300)) & (np.abs(e[rows] - er) > 1e-13 * w[rows])]
+        rows = rows[(np.abs(f) > 1e-12 * np.maximum(target[rows], 1e-300)) & (np.abs(e[rows] - er) > 1e-13 * w[rows])]
     ok[rows] = False
     cc, ww = 0.5 * (e + b2), 0.5 * (b2 - e)
     xs = cc[:, None] + ww[:, None] * t[None, :]
@@ -326,15 +327,15 @@ def contacts(slope: ProfileSlope, wheel_x, force_per_width, radius: float, e_sta
     p_star = _pressure_series(a_st, t)
     ok &= full | np.all(p_star >= -1e-9 * np.abs(p_star).max(axis=1, keepdims=True), axis=1)
     P_star = np.pi * e_star * ww * a_st[:, 1] / 4.0
-    Fx = sigma * mu * (P - P_star) if creepage != 0.0 else np.zeros(K)
+    Fx = np.where(rolling, sigma * mu * (P - P_star), 0.0)
 
-    if creepage != 0.0:
+    if rolling.any():
         # the slip runs the creepage's way over the slip zone (checked at Chebyshev points of it)
         span = np.where(full, 2.0 * w, e - b1)
         xs = b1[:, None] + 0.5 * span[:, None] * (1.0 + t[None, :])
-        s = _slip(creepage, sigma, mu, xs, h0_slope(xs), a_st, cc, ww, full)
-        ok &= np.all(s * np.sign(creepage) >= -1e-6 * abs(creepage), axis=1)
-    return Patches(ok, c, w, Fx, e, full, a, a_st, cc, ww, float(creepage), float(sigma), float(mu), float(e_star),
+        s = _slip(xi[:, None], sigma[:, None], mu, xs, h0_slope(xs), a_st, cc, ww, full)
+        ok &= ~rolling | np.all(s * np.sign(xi)[:, None] >= -1e-6 * np.abs(xi)[:, None], axis=1)
+    return Patches(ok, c, w, Fx, e, full, a, a_st, cc, ww, xi.copy(), sigma, float(mu), float(e_star),
                    X, slope, float(radius))
 
 

@@ -277,15 +277,15 @@ def normal_contact(gap, force_per_width, ops: WindowOperators, initial=None, max
     return p, delta
 
 
-def steady_traction(pressure, creepage: float, mu: float, ops: WindowOperators):
+def steady_traction(pressure, creepage, mu: float, ops: WindowOperators):
     """Steady rolling traction for each row's pressure (2D, longitudinal creepage).
 
     Parameters
     ----------
     pressure : ndarray (K, n) [Pa]
         Normal pressure on the window's panels (trailing edge first).
-    creepage : float
-        Longitudinal creepage xi.
+    creepage : float or ndarray (K,)
+        Longitudinal creepage xi, of every row or of each (the rows of one value are solved together).
     mu : float
         Coefficient of friction.
     ops : WindowOperators
@@ -299,9 +299,15 @@ def steady_traction(pressure, creepage: float, mu: float, ops: WindowOperators):
     """
     p = np.asarray(pressure, dtype=float)
     K, n = p.shape
-    xi = float(creepage)
     q = np.zeros((K, n))
     s = np.zeros((K, n))
+    if np.ndim(creepage):
+        per_row = np.broadcast_to(np.asarray(creepage, dtype=float), (K,))
+        for value in np.unique(per_row):
+            rows = np.flatnonzero(per_row == value)
+            q[rows], s[rows] = steady_traction(p[rows], float(value), mu, ops)
+        return q, s
+    xi = float(creepage)
     loaded = p > 0.0
     if xi == 0.0 or not loaded.any():
         return q, s
@@ -519,7 +525,7 @@ class SteadyContacts:
         return self.traction.sum(axis=1) * (self.x[1] - self.x[0])
 
 
-def steady_contacts(gap, force_per_width, creepage: float, mu: float, e_star: float, dx: float,
+def steady_contacts(gap, force_per_width, creepage, mu: float, e_star: float, dx: float,
                     initial_overlap=None) -> SteadyContacts:
     """Normal and steady tangential contact of each row of ``gap`` (see the module docstring).
 
@@ -528,7 +534,9 @@ def steady_contacts(gap, force_per_width, creepage: float, mu: float, e_star: fl
     gap : ndarray (K, n) [m]
         Undeformed gap on ``n`` panels of width ``dx`` centred on the wheel (n odd).
     force_per_width : ndarray (K,) [N/m], > 0
-    creepage, mu, e_star, dx : float
+    creepage : float or ndarray (K,)
+        Longitudinal creepage, of every row or of each.
+    mu, e_star, dx : float
     initial_overlap : ndarray (K,) [m], optional
         The initial contact set is where the gap is within this of its least value (``a^2 / 2R``
         of the Hertz half-length ``a`` is a good guess); default 1e-6 m.
@@ -548,8 +556,10 @@ def steady_contacts(gap, force_per_width, creepage: float, mu: float, e_star: fl
     x = (np.arange(n) - 0.5 * (n - 1)) * dx
     overlap = np.broadcast_to(np.asarray(1e-6 if initial_overlap is None else initial_overlap, dtype=float), (K,))
     initial = gap <= gap.min(axis=1, keepdims=True) + overlap[:, None]
-    def rolling(p, delta):
-        q, s = steady_traction(p, creepage, mu, ops)
+    xi = np.asarray(creepage, dtype=float)
+
+    def rolling(p, delta, rows=slice(None)):
+        q, s = steady_traction(p, np.broadcast_to(xi, (K,))[rows] if xi.ndim else float(xi), mu, ops)
         return SteadyContacts(x, p, q, s, delta, step_work(q, s))
 
     try:
@@ -557,6 +567,6 @@ def steady_contacts(gap, force_per_width, creepage: float, mu: float, e_star: fl
                                   initial=initial)
     except WindowOverflow as exc:  # the other rows are solved: their traction too, then the overflow
         keep = np.setdiff1d(np.arange(K), exc.rows)
-        exc.solved = rolling(exc.pressure[keep], exc.approach[keep])
+        exc.solved = rolling(exc.pressure[keep], exc.approach[keep], keep)
         raise
     return rolling(p, delta)

@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import functools
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -60,6 +61,9 @@ from .transient2d import rolling_2d
 
 __all__ = [
     "MODELS",
+    "ALONG_MODELS",
+    "PassageContact",
+    "passage_contact",
     "passage_wear",
     "wear_relaxation",
     "own_response",
@@ -69,6 +73,9 @@ __all__ = [
 ]
 
 MODELS = ("steady2d", "carter", "transient2d", "fastsim")
+#: the models that take a longitudinal creepage varying along the passage (one per wheel and grid point) and
+#: give the tangential force per wheel and grid point (:func:`passage_contact`)
+ALONG_MODELS = ("steady2d", "carter")
 
 #: sub-elements across the patch for the quasi-steady line integrals
 LINE_ELEMENTS = 200
@@ -128,11 +135,19 @@ def _check_inputs(params, force, roughness, creepage_long, creepage_lat, spin, m
         arr = np.asarray(v, dtype=float)
         if arr.ndim == 0:
             arr = np.full(W, float(arr))
-        if arr.shape != (W,):
-            raise ValueError(f"{name}: expected shape ({W},) (one value per wheel), got {np.shape(v)}")
+        along = name == "creepage_long" and arr.shape == (W, N)
+        if arr.shape != (W,) and not along:
+            shapes = f"({W},) (one value per wheel)" + (f" or ({W}, {N}) (per wheel and grid point)"
+                                                         if name == "creepage_long" else "")
+            raise ValueError(f"{name}: expected shape {shapes}, got {np.shape(v)}")
         problems = _creepage_problems(name, arr)
         if problems:
             raise ValueError("; ".join(problems))
+        if along and np.all(arr == arr[:, :1]):
+            arr = arr[:, 0].copy()  # the same along the passage: one value per wheel
+        if arr.ndim == 2 and model not in ALONG_MODELS:
+            raise ValueError(f"creepage_long: varies along the passage, which model {model!r} does not take "
+                             f"(models {', '.join(ALONG_MODELS)} do)")
         creep.append(arr)
     return model, F, r, creep[0], creep[1], creep[2]
 
@@ -143,12 +158,17 @@ CREEPAGE_DECLARATIONS = {"creepage_long": "contact.creepage_long", "creepage_lat
 
 
 def _creepage_problems(name, values):
-    """Problems of per-wheel creepages against the table's range, naming wheel ``w`` (1-based)."""
+    """Problems of creepages against the table's range, naming the first element outside it (1-based: wheel
+    ``w``, or wheel and grid point ``w,i``)."""
     decl = _table.by_key(CREEPAGE_DECLARATIONS[name])
-    out = []
-    for w, v in enumerate(np.atleast_1d(values)):
-        out += decl.check(float(v), label=f"{name}[{w + 1}]")
-    return out
+    v = np.atleast_1d(values)
+    lo, hi, lo_open, hi_open = decl.bounds()
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(v) & ((v > lo) if lo_open else (v >= lo)) & ((v < hi) if hi_open else (v <= hi))
+    if ok.all():
+        return []
+    idx = tuple(int(i) for i in np.argwhere(~ok)[0])
+    return decl.check(float(v[idx]), label=f"{name}[{','.join(str(i + 1) for i in idx)}]")
 
 
 def _hertz_positions(params, F_w, kappa, model):
@@ -200,21 +220,32 @@ def _deposit(N, h, k_idx, half_length, elem_wear):
 
 # ------------------------------------------------------------- models -----
 
+def _at(xi, k_idx):
+    """The creepage at the positions ``k_idx``: the wheel's one value, or its values along the passage."""
+    return xi[k_idx] if np.ndim(xi) else xi
+
+
 def _carter_wheel(params, F_w, kappa, xi, N, h):
+    """Wear and tangential force [N] (N,) of one wheel by Carter's line contact at each position."""
     el, on, _ = _hertz_positions(params, F_w, kappa, "carter")
     k_idx = np.flatnonzero(on)
-    if k_idx.size == 0 or xi == 0.0:
-        return np.zeros(N)
+    force = np.zeros(N)
+    if k_idx.size == 0 or np.all(xi == 0.0):
+        return np.zeros(N), force
     P = F_w[k_idx] / params.contact.width_m
     a, p0 = hertz_line(P, kappa[k_idx], el.e_star)
+    mu = params.contact.friction_coefficient
+    x_k = _at(xi, k_idx)
     n = LINE_ELEMENTS
     u = -1.0 + (2.0 * np.arange(n) + 1.0) / n  # element midpoints, trailing edge first
     dens = _carter.carter_frictional_power_density(
-        u[None, :], a[:, None], p0[:, None], params.contact.friction_coefficient, xi, el.e_star
+        u[None, :], a[:, None], p0[:, None], mu, np.reshape(x_k, (-1, 1)) if np.ndim(x_k) else x_k, el.e_star
     )  # |q s| / V [Pa]
     kr = params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3
     elem = kr * dens * (2.0 * a[:, None] / n)
-    return _deposit(N, h, k_idx, a, elem)
+    gamma = np.clip(1.0 - np.abs(x_k) * el.e_star / (2.0 * mu * p0), 0.0, None)  # c / a (Carter)
+    force[k_idx] = -np.sign(x_k) * mu * F_w[k_idx] * (1.0 - gamma**2)
+    return _deposit(N, h, k_idx, a, elem), force
 
 
 def _fastsim_wheel(params, F_w, kappa, xi, eta, phi, N, h, V, nx=LINE_ELEMENTS):
@@ -250,15 +281,17 @@ def fourier_refine(values, factor: int) -> np.ndarray:
 
 
 def _steady_wheel(params, F_w, roughness, xi, N, h, static_load):
-    """Wear of one wheel by the quasi-steady 2D contact on the profile.
+    """Wear and tangential force [N] (N,) of one wheel by the quasi-steady 2D contact on the profile.
 
     Each position's patch is solved in the continuum (:mod:`.chebyshev2d`); a patch in pieces, or
-    a profile that touches the wheel elsewhere too, on panels (:mod:`.steady2d`).
+    a profile that touches the wheel elsewhere too, on panels (:mod:`.steady2d`).  The force at a grid
+    point is the mean of its cell's positions.
     """
     on = F_w > 0.0
     k_idx = np.flatnonzero(on)
-    if k_idx.size == 0 or xi == 0.0:
-        return np.zeros(N)
+    force = np.zeros(N)
+    if k_idx.size == 0 or np.all(xi == 0.0):
+        return np.zeros(N), force
     el = elastic_from_params(params)
     width = params.contact.width_m
     R = params.wheel.radius_m
@@ -274,10 +307,13 @@ def _steady_wheel(params, F_w, roughness, xi, N, h, static_load):
     # every position of every cell solved at once: rows i K .. (i + 1) K - 1 are position i
     position = np.repeat(((np.arange(J) + 0.5) / J - 0.5) * h, K)
     cells = np.tile(k_idx, J)
-    res = chebyshev_contacts(slope, cells * h + position, np.tile(F_w[k_idx], J) / width, R, el.e_star, xi, mu)
+    x_k = _at(xi, k_idx)
+    res = chebyshev_contacts(slope, cells * h + position, np.tile(F_w[k_idx], J) / width, R, el.e_star,
+                             np.tile(x_k, J) if np.ndim(x_k) else x_k, mu)
     bad = ~res.ok.reshape(J, K).all(axis=0)
     good = np.flatnonzero(np.tile(~bad, J))
     wear = np.zeros(N)
+    force[k_idx[~bad]] = width * res.force_per_width.reshape(J, K).mean(axis=0)[~bad]
     if good.size:
         sub = res.subset(good)
         reach = float(np.max(np.abs(sub.centre) + sub.half_length)) + h
@@ -288,12 +324,15 @@ def _steady_wheel(params, F_w, roughness, xi, N, h, static_load):
         wear += np.bincount(idx.ravel(), weights=kr * work.ravel(), minlength=N)
     if bad.any():
         # the cells where one patch does not hold at some position: solved on panels
-        wear += _panel_wheel(params, F_w, k_idx[bad], roughness, xi, N, h, static_load)
-    return wear
+        panel_wear, panel_force = _panel_wheel(params, F_w, k_idx[bad], roughness, xi, N, h, static_load)
+        wear += panel_wear
+        force[k_idx[bad]] = panel_force
+    return wear, force
 
 
 def _panel_wheel(params, F_w, k_idx, roughness, xi, N, h, static_load):
-    """Wear of the wheel at the positions ``k_idx`` by the 2D contact on panels (:mod:`.steady2d`)."""
+    """Wear (N,) and tangential force [N] at the positions ``k_idx`` of the wheel by the 2D contact on panels
+    (:mod:`.steady2d`)."""
     el = elastic_from_params(params)
     width = params.contact.width_m
     R = params.wheel.radius_m
@@ -308,6 +347,7 @@ def _panel_wheel(params, F_w, k_idx, roughness, xi, N, h, static_load):
     reach = STEADY_WINDOW_HALF_LENGTHS * max(float(a_k.max()), a_static)
     kr = params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3
     wear = np.zeros(N)
+    force = np.zeros(k_idx.size)
     todo = np.arange(k_idx.size)
     while todo.size:
         # a window wide enough for most positions; the positions whose patch reaches its end again wider
@@ -322,24 +362,26 @@ def _panel_wheel(params, F_w, k_idx, roughness, xi, N, h, static_load):
             gap = x[None, :] ** 2 / (2.0 * R) - (fine[(k[:, None] * m + offsets[None, :]) % S]
                                                  - fine[(k * m) % S][:, None])
             try:
-                res = steady_contacts(gap, F_w[k] / width, xi, params.contact.friction_coefficient, el.e_star, dx,
-                                      initial_overlap=STEADY_INITIAL_OVERLAP * a_k[rows] ** 2 / (2.0 * R))
+                res = steady_contacts(gap, F_w[k] / width, _at(xi, k), params.contact.friction_coefficient,
+                                      el.e_star, dx, initial_overlap=STEADY_INITIAL_OVERLAP * a_k[rows] ** 2 / (2.0 * R))
             except WindowOverflow as exc:
                 if reach > STEADY_WIDEST_WINDOW * a_static:
                     raise
                 wider.append(rows[exc.rows])
                 keep = np.setdiff1d(np.arange(rows.size), exc.rows)
                 elem[start + keep] = exc.solved.work * dx
+                force[rows[keep]] = width * exc.solved.force_per_width
                 elem[start + exc.rows] = 0.0
                 continue
             elem[start:start + rows.size] = res.work * dx
+            force[rows] = width * res.force_per_width
         done = np.setdiff1d(todo, np.concatenate(wider)) if wider else todo
         sel = np.searchsorted(todo, done)
         # the elements span [x_j, x_j+1], j = 0 .. n - 2
         wear += _deposit(N, h, k_idx[done], np.full(done.size, half * dx), kr * elem[sel])
         todo = np.concatenate(wider) if wider else np.zeros(0, dtype=int)
         reach *= 1.5  # a profile that carries the patch far from the wheel: a wider window
-    return wear
+    return wear, force
 
 
 def _periodic_interp(values, pos, L):
@@ -438,6 +480,24 @@ def _transient_wheel(params, F_w, kappa, roughness, xi, N, h, V,
     return params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3 * coarse
 
 
+@dataclass(frozen=True)
+class PassageContact:
+    """What one passage of the wheels does at the contact.
+
+    Attributes
+    ----------
+    wear : ndarray (N,) [m]
+        Wear depth per passage at each grid point, summed over the wheels (:func:`passage_wear`).
+    traction : ndarray (W, N) [N] or None
+        The tangential force on wheel ``w`` when it stands at grid point ``i`` (the sign of the contact
+        models: opposite to the creepage; 0 where the wheel is off the rail), for the models of
+        :data:`ALONG_MODELS`; None for the others.
+    """
+
+    wear: np.ndarray
+    traction: np.ndarray | None
+
+
 def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, model=None, speed=None,
                  static_load=None, period_m=None):
     """Rail wear depth along the bay after one passage of all wheels.
@@ -453,8 +513,11 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
         zero means no contact.
     roughness : array (N,) [m]
         Rail profile height, up positive.
-    creepage_long, creepage_lat : array (W,)
-        Longitudinal and lateral creepage of each wheel (dimensionless).
+    creepage_long : array (W,) or (W, N)
+        Longitudinal creepage of each wheel (dimensionless), or of each wheel when it stands at each grid
+        point (a vehicle whose creepage varies along the passage; models :data:`ALONG_MODELS`).
+    creepage_lat : array (W,)
+        Lateral creepage of each wheel (dimensionless).
     spin : array (W,) [1/m]
         Spin creepage of each wheel.
     model : {"steady2d", "carter", "transient2d", "fastsim"}, optional
@@ -475,7 +538,8 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
     ndarray (N,) [m]
         Wear depth per passage at each grid position, positive = material
         removed, summed over the wheels.  The patch of a wheel near x = 0
-        extends into the neighbouring bay: its wear wraps around.
+        extends into the neighbouring bay: its wear wraps around
+        (:attr:`PassageContact.wear` of :func:`passage_contact`).
 
     Raises
     ------
@@ -491,6 +555,14 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
     transient2d) use the longitudinal creepage only; the patch has the
     constant width ``params.contact.width_m``.
     """
+    return passage_contact(params, force, roughness, creepage_long, creepage_lat, spin, model, speed,
+                           static_load, period_m).wear
+
+
+def passage_contact(params, force, roughness, creepage_long, creepage_lat, spin, model=None, speed=None,
+                    static_load=None, period_m=None) -> PassageContact:
+    """The wear of one passage and the wheels' tangential forces along it (parameters and errors as
+    :func:`passage_wear`)."""
     points = params.period_points if period_m is None else np.size(roughness)
     model, F, r, xi, eta, phi = _check_inputs(params, force, roughness, creepage_long,
                                               creepage_lat, spin, model, points)
@@ -503,10 +575,12 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
     for w, load in enumerate(loads):
         _checked_positive(f"static_load[{w + 1}]", load, "N")
     wear = np.zeros(N)
+    traction = np.zeros(F.shape) if model in ALONG_MODELS else None
     el = elastic_from_params(params)
     for w in range(F.shape[0]):
         if model == "steady2d":
-            wear += _steady_wheel(params, F[w], r, xi[w], N, h, loads[w])
+            wheel_wear, traction[w] = _steady_wheel(params, F[w], r, xi[w], N, h, loads[w])
+            wear += wheel_wear
             continue
         # The rail's curvature averaged over the patch; two fixed-point passes
         # (the patch length depends on the curvature).
@@ -518,12 +592,13 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
             if not np.all(kappa > 0):
                 break  # no Hertzian patch somewhere: reported below (or non-Hertzian model)
         if model == "carter":
-            wear += _carter_wheel(params, F[w], kappa, xi[w], N, h)
+            wheel_wear, traction[w] = _carter_wheel(params, F[w], kappa, xi[w], N, h)
+            wear += wheel_wear
         elif model == "fastsim":
             wear += _fastsim_wheel(params, F[w], kappa, xi[w], eta[w], phi[w], N, h, V)
         else:
             wear += _transient_wheel(params, F[w], kappa, r, xi[w], N, h, V, period=period)
-    return wear
+    return PassageContact(wear, traction)
 
 
 #: models whose own response to the profile :func:`wear_relaxation` measures and the store integrates
