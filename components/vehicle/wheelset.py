@@ -39,9 +39,10 @@ from typing import Callable
 import numpy as np
 
 from ...errors import RailroughError
+from ..contact.wear import ALONG_MODELS, passage_contact
 
 __all__ = ["Wheelset", "WheelsetError", "OPPOSITE", "creepage_gain", "creepage_fluctuation", "closed_loop",
-           "LoopResult"]
+           "LoopResult", "WheelsetPassage", "wheelset_passage"]
 
 #: What the opposite rail is: the same as the modelled one, or smooth (:func:`creepage_gain`).
 OPPOSITE = ("smooth", "same")
@@ -243,3 +244,67 @@ def closed_loop(tangential_force: Callable[[np.ndarray], np.ndarray], gain: np.n
     raise WheelsetError([f"the creepage and force loop did not converge to {tol:g} in {max_iterations} "
                          f"iterations (last change {change:.3g}): the creep slope varies too much along the "
                          "passage, or the wheelset is near an unstable point"])
+
+
+@dataclass(frozen=True)
+class WheelsetPassage:
+    """One passage of wheels on wheelsets that respond to their tangential forces.
+
+    Attributes
+    ----------
+    wear : (N,) array
+        The rail's wear per passage [m], summed over the wheels.
+    creepage : (W, N) array
+        Each wheel's longitudinal creepage at each grid point (the closed loop's).
+    traction : (W, N) array
+        Its tangential force there [N].
+    iterations : (W,) int array
+        The loop's contact evaluations per wheel (:func:`closed_loop`).
+    """
+
+    wear: np.ndarray
+    creepage: np.ndarray
+    traction: np.ndarray
+    iterations: np.ndarray
+
+
+def wheelset_passage(params, force, roughness, creepage_long, creepage_lat, spin, wheelset: Wheelset,
+                     opposite: str = "smooth", model: str | None = None, speed: float | None = None,
+                     static_load=None, tol: float = 1e-9) -> WheelsetPassage:
+    """The wear of one passage with each wheel on a wheelset of its own (:class:`Wheelset`), the creepage and
+    the tangential force of each wheel closed along the passage (:func:`closed_loop`, the contact of
+    :func:`~railrough.components.contact.wear.passage_contact`); ``creepage_long`` (W,) is each wheel's mean
+    creepage (traction or braking).  Wheel 2 of a wheelset on a smooth opposite rail is damped by the creep
+    slope of the contact on a smooth rail at the wheel's static load and mean creepage."""
+    model = params.contact.model if model is None else model
+    if model not in ALONG_MODELS:
+        raise WheelsetError([f"model = {model!r}: a wheelset's loop needs a contact model of "
+                             f"{', '.join(ALONG_MODELS)} (the force along the passage)"])
+    F = np.atleast_2d(np.asarray(force, dtype=float))
+    W, N = F.shape
+    V = float(params.operation.speed_m_s if speed is None else speed)
+    loads = np.broadcast_to(np.asarray(params.wheel.static_load_N if static_load is None else static_load,
+                                       dtype=float), (W,))
+    xi0 = np.broadcast_to(np.asarray(creepage_long, dtype=float), (W,))
+    lat = np.broadcast_to(np.asarray(creepage_lat, dtype=float), (W,))
+    sp = np.broadcast_to(np.asarray(spin, dtype=float), (W,))
+    smooth = np.zeros(N)
+    along = np.empty((W, N))
+    iterations = np.zeros(W, dtype=int)
+
+    def traction(w, xi):
+        return passage_contact(params, F[w:w + 1], roughness, xi[None, :], lat[w:w + 1], sp[w:w + 1], model,
+                               V, loads[w:w + 1]).traction[0]
+
+    for w in range(W):
+        slope = 0.0
+        if opposite == "smooth":
+            step = 1e-6 if xi0[w] >= 0.0 else -1e-6
+            at = [passage_contact(params, np.full((1, N), loads[w]), smooth, [v], lat[w:w + 1], sp[w:w + 1], model,
+                                  V, loads[w:w + 1]).traction[0].mean() for v in (xi0[w], xi0[w] + step)]
+            slope = (at[1] - at[0]) / step
+        gain = creepage_gain(wheelset, V, params.period_m, N, opposite, slope)
+        loop = closed_loop(lambda xi, w=w: traction(w, xi), gain, float(xi0[w]), N, tol=tol)
+        along[w], iterations[w] = loop.creepage, loop.iterations
+    result = passage_contact(params, F, roughness, along, lat, sp, model, V, loads)
+    return WheelsetPassage(result.wear, along, result.traction, iterations)

@@ -183,3 +183,48 @@ def test_a_prescribed_force_harmonic_gives_the_creepage_of_its_gain():
     dxi = creepage_fluctuation(G, force)
     expected = (1200.0 * np.abs(G[9]) * np.cos(2 * np.pi * 9 * x / L - 0.3 + np.angle(G[9])))
     np.testing.assert_allclose(dxi, expected, atol=1e-12 * np.abs(G[9]) * 1200)
+
+
+@pytest.mark.parametrize("model", ["steady2d", "carter"])
+def test_on_an_infinitely_heavy_wheelset_the_passage_wears_as_with_constant_creepage(model):
+    """A rough rail (a random profile 10 dB under the ISO 3095 limit) under the track's forces for it, two
+    wheels of unequal loads: the loop keeps each wheel's creepage, and the wear is today's to round-off."""
+    from railrough.components.config.scenario import load_parameters
+    from railrough.components.contact.wear import passage_wear
+    from railrough.components.roughness import band_of_harmonics, iso3095_limit_for_bands, random_profile
+    from railrough.components.vehicle.wheelset import wheelset_passage
+
+    params = load_parameters(None, {"numerics.grid_points": 300})
+    N, L = params.period_points, params.period_m
+    held = sorted(set(band_of_harmonics(np.arange(1, N // 2), L).tolist()) & set(range(5, 22)))
+    r = random_profile(N, L, dict(zip(held, (iso3095_limit_for_bands(np.array(held)) - 10).tolist())), seed=4)
+    x = np.arange(N) * L / N
+    force = np.array([[9.1e4], [1.13e5]]) * (1 + 0.1 * np.sin(2 * np.pi * 4 * x / L + np.array([[0.2], [1.9]])))
+    heavy = Wheelset(wheel_inertia_kg_m2=1e30, axle_stiffness_N_m_rad=1e30)
+    res = wheelset_passage(params, force, r, [0.0017, -0.0023], [0.0, 0.0], [0.0, 0.0], heavy, model=model,
+                           static_load=[9.1e4, 1.13e5])
+    np.testing.assert_allclose(res.creepage, np.array([[0.0017], [-0.0023]]) * np.ones(N), rtol=0, atol=1e-20)
+    const = passage_wear(params, force, r, [0.0017, -0.0023], [0.0, 0.0], [0.0, 0.0], model=model,
+                         static_load=[9.1e4, 1.13e5])
+    np.testing.assert_allclose(res.wear, const, rtol=1e-13, atol=1e-13 * const.max())
+
+
+def test_a_real_wheelset_moves_the_creepage_along_the_passage():
+    """Table 1's track and a wheelset of the module's defaults at 40 m/s, 0.3 % of creepage, the opposite rail
+    the same: the creepage fluctuates by per cents along the passage, the loop closes in a few contact
+    evaluations, and its creepage is the wheelset's response to its own force (the loop's equation)."""
+    from railrough.components.config.scenario import load_parameters
+    from railrough.components.vehicle.wheelset import wheelset_passage
+
+    params = load_parameters(None, {"numerics.grid_points": 300})
+    N, L = params.period_points, params.period_m
+    x = np.arange(N) * L / N
+    r = 2e-6 * np.sin(2 * np.pi * 15 * x / L) + 1e-6 * np.cos(2 * np.pi * 7 * x / L + 0.3)
+    force = 1e5 * (1 + 0.2 * np.sin(2 * np.pi * 15 * x / L + 1.0))
+    res = wheelset_passage(params, force, r, [0.003], [0.0], [0.0], Wheelset(), opposite="same")
+    assert 2 <= res.iterations[0] <= 20
+    assert 0.005 < np.max(np.abs(res.creepage[0] / 0.003 - 1)) < 0.5
+    assert res.traction.shape == (1, N) and np.all(res.traction < 0)
+    gain = creepage_gain(Wheelset(), params.operation.speed_m_s, L, N, "same")
+    np.testing.assert_allclose(res.creepage[0] - 0.003, creepage_fluctuation(gain, res.traction[0]), rtol=0,
+                               atol=1e-8 * 0.003)
