@@ -68,6 +68,7 @@ __all__ = [
     "wear_relaxation",
     "own_response",
     "saturation_creepage",
+    "creep_slope",
     "fastsim_wear_rate_map",
     "steady_contact",
 ]
@@ -225,7 +226,7 @@ def _at(xi, k_idx):
     return xi[k_idx] if np.ndim(xi) else xi
 
 
-def _carter_wheel(params, F_w, kappa, xi, N, h):
+def _carter_wheel(params, F_w, kappa, xi, N, h, wear_too=True):
     """Wear and tangential force [N] (N,) of one wheel by Carter's line contact at each position."""
     el, on, _ = _hertz_positions(params, F_w, kappa, "carter")
     k_idx = np.flatnonzero(on)
@@ -236,6 +237,10 @@ def _carter_wheel(params, F_w, kappa, xi, N, h):
     a, p0 = hertz_line(P, kappa[k_idx], el.e_star)
     mu = params.contact.friction_coefficient
     x_k = _at(xi, k_idx)
+    gamma = np.clip(1.0 - np.abs(x_k) * el.e_star / (2.0 * mu * p0), 0.0, None)  # c / a (Carter)
+    force[k_idx] = -np.sign(x_k) * mu * F_w[k_idx] * (1.0 - gamma**2)
+    if not wear_too:
+        return np.zeros(N), force
     n = LINE_ELEMENTS
     u = -1.0 + (2.0 * np.arange(n) + 1.0) / n  # element midpoints, trailing edge first
     dens = _carter.carter_frictional_power_density(
@@ -243,8 +248,6 @@ def _carter_wheel(params, F_w, kappa, xi, N, h):
     )  # |q s| / V [Pa]
     kr = params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3
     elem = kr * dens * (2.0 * a[:, None] / n)
-    gamma = np.clip(1.0 - np.abs(x_k) * el.e_star / (2.0 * mu * p0), 0.0, None)  # c / a (Carter)
-    force[k_idx] = -np.sign(x_k) * mu * F_w[k_idx] * (1.0 - gamma**2)
     return _deposit(N, h, k_idx, a, elem), force
 
 
@@ -280,7 +283,7 @@ def fourier_refine(values, factor: int) -> np.ndarray:
     return np.fft.irfft(out, n=N * factor) * factor
 
 
-def _steady_wheel(params, F_w, roughness, xi, N, h, static_load):
+def _steady_wheel(params, F_w, roughness, xi, N, h, static_load, wear_too=True):
     """Wear and tangential force [N] (N,) of one wheel by the quasi-steady 2D contact on the profile.
 
     Each position's patch is solved in the continuum (:mod:`.chebyshev2d`); a patch in pieces, or
@@ -314,7 +317,7 @@ def _steady_wheel(params, F_w, roughness, xi, N, h, static_load):
     good = np.flatnonzero(np.tile(~bad, J))
     wear = np.zeros(N)
     force[k_idx[~bad]] = width * res.force_per_width.reshape(J, K).mean(axis=0)[~bad]
-    if good.size:
+    if good.size and wear_too:
         sub = res.subset(good)
         reach = float(np.max(np.abs(sub.centre) + sub.half_length)) + h
         j = np.arange(-int(math.ceil(reach / h)), int(math.ceil(reach / h)) + 1)
@@ -560,9 +563,10 @@ def passage_wear(params, force, roughness, creepage_long, creepage_lat, spin, mo
 
 
 def passage_contact(params, force, roughness, creepage_long, creepage_lat, spin, model=None, speed=None,
-                    static_load=None, period_m=None) -> PassageContact:
+                    static_load=None, period_m=None, wear: bool = True) -> PassageContact:
     """The wear of one passage and the wheels' tangential forces along it (parameters and errors as
-    :func:`passage_wear`)."""
+    :func:`passage_wear`); ``wear`` False: the forces only (the wear is then None; models of
+    :data:`ALONG_MODELS`)."""
     points = params.period_points if period_m is None else np.size(roughness)
     model, F, r, xi, eta, phi = _check_inputs(params, force, roughness, creepage_long,
                                               creepage_lat, spin, model, points)
@@ -574,13 +578,15 @@ def passage_contact(params, force, roughness, creepage_long, creepage_lat, spin,
                                        dtype=float), (F.shape[0],))
     for w, load in enumerate(loads):
         _checked_positive(f"static_load[{w + 1}]", load, "N")
-    wear = np.zeros(N)
+    if not wear and model not in ALONG_MODELS:
+        raise ValueError(f"wear = False: the forces alone are those of models {', '.join(ALONG_MODELS)}, not {model!r}")
+    total = np.zeros(N)
     traction = np.zeros(F.shape) if model in ALONG_MODELS else None
     el = elastic_from_params(params)
     for w in range(F.shape[0]):
         if model == "steady2d":
-            wheel_wear, traction[w] = _steady_wheel(params, F[w], r, xi[w], N, h, loads[w])
-            wear += wheel_wear
+            wheel_wear, traction[w] = _steady_wheel(params, F[w], r, xi[w], N, h, loads[w], wear)
+            total += wheel_wear
             continue
         # The rail's curvature averaged over the patch; two fixed-point passes
         # (the patch length depends on the curvature).
@@ -592,13 +598,13 @@ def passage_contact(params, force, roughness, creepage_long, creepage_lat, spin,
             if not np.all(kappa > 0):
                 break  # no Hertzian patch somewhere: reported below (or non-Hertzian model)
         if model == "carter":
-            wheel_wear, traction[w] = _carter_wheel(params, F[w], kappa, xi[w], N, h)
-            wear += wheel_wear
+            wheel_wear, traction[w] = _carter_wheel(params, F[w], kappa, xi[w], N, h, wear)
+            total += wheel_wear
         elif model == "fastsim":
-            wear += _fastsim_wheel(params, F[w], kappa, xi[w], eta[w], phi[w], N, h, V)
+            total += _fastsim_wheel(params, F[w], kappa, xi[w], eta[w], phi[w], N, h, V)
         else:
-            wear += _transient_wheel(params, F[w], kappa, r, xi[w], N, h, V, period=period)
-    return PassageContact(wear, traction)
+            total += _transient_wheel(params, F[w], kappa, r, xi[w], N, h, V, period=period)
+    return PassageContact(total if wear else None, traction)
 
 
 #: models whose own response to the profile :func:`wear_relaxation` measures and the store integrates
@@ -672,6 +678,16 @@ def saturation_creepage(params, force) -> np.ndarray:
         a = a1 * np.sqrt(F[on] / params.contact.width_m)
         out[on] = params.contact.friction_coefficient * a / params.wheel.radius_m
     return out
+
+
+def creep_slope(params, force, creepage) -> np.ndarray:
+    """``dF_x/dxi`` [N] of the contact on the smooth rail (Carter): ``-2 mu F gamma / xi_s``, ``gamma = 1 -
+    |xi| / xi_s`` the adhesion fraction, ``xi_s`` of :func:`saturation_creepage`; 0 in full slip.  Negative:
+    the tangential force opposes the creepage (Johnson 1985, eq. 8.44).  ``force``, ``creepage`` broadcast."""
+    F = np.asarray(force, dtype=float)
+    xi_s = saturation_creepage(params, np.atleast_2d(F)).reshape(np.shape(F))
+    gamma = np.clip(1.0 - np.abs(np.asarray(creepage, dtype=float)) / xi_s, 0.0, None)
+    return -2.0 * params.contact.friction_coefficient * F * gamma / xi_s
 
 
 @functools.lru_cache(maxsize=16)

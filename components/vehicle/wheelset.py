@@ -39,7 +39,7 @@ from typing import Callable
 import numpy as np
 
 from ...errors import RailroughError
-from ..contact.wear import ALONG_MODELS, passage_contact
+from ..contact.wear import ALONG_MODELS, creep_slope, passage_contact
 
 __all__ = ["Wheelset", "WheelsetError", "OPPOSITE", "creepage_gain", "creepage_fluctuation", "closed_loop",
            "LoopResult", "WheelsetPassage", "wheelset_passage"]
@@ -200,7 +200,7 @@ class LoopResult:
     force : (N,) array
         Its tangential force there [N] (the contact's, for that creepage).
     iterations : int
-        Contact evaluations after the first.
+        The loop's contact evaluations, the first and the slope's among them.
     change : float
         The last iteration's largest change of the creepage.
     """
@@ -212,38 +212,56 @@ class LoopResult:
 
 
 def closed_loop(tangential_force: Callable[[np.ndarray], np.ndarray], gain: np.ndarray, creepage: float,
-                points: int, tol: float = 1e-9, max_iterations: int = 50, slope_step: float = 1e-6) -> LoopResult:
+                points: int, tol: float = 1e-9, max_iterations: int = 30, slope_step: float = 1e-6) -> LoopResult:
     """Solve ``delta xi = G [F(xi_0 + delta xi)]`` along the passage to ``tol`` (absolute creepage).
 
     ``tangential_force(xi)`` is the contact's force of wheel 1 at each of the ``points`` grid points for the
-    creepage ``xi`` (N,) there.  Each iteration is a Newton step with the loop's Jacobian approximated per harmonic by the
-    mean creep slope ``k = mean dF/dxi`` (a finite difference of ``slope_step`` at the operating point):
-    ``delta xi <- delta xi - (r_n / (1 - G_n k))``, ``r = delta xi - G F``.  Exact for a contact whose slope
-    does not vary along the passage; otherwise it converges as the slope's variation allows.
+    creepage ``xi`` (N,) there.  Chord-Newton steps: the Jacobian ``I - G k(x)`` of the residual
+    ``r = delta xi - G F`` with the creep slope ``k(x) = dF/dxi`` of each position at the operating point (a
+    finite difference of ``slope_step``); each step's linear system is solved without the contact, by
+    iterations preconditioned with the mean slope (diagonal per harmonic, ``1 - G_n mean(k)``), which
+    converge as fast as the slope's variation along the passage is small against its mean.
     """
     if not math.isfinite(creepage):
         raise WheelsetError([f"creepage = {creepage!r}: must be finite"])
     N = int(points)
     if N // 2 + 1 != gain.size:
         raise WheelsetError([f"points = {points!r}: the gains are for {gain.size} harmonics (N // 2 + 1)"])
-    F0 = np.asarray(tangential_force(np.full(N, creepage)), dtype=float)
+    F = np.asarray(tangential_force(np.full(N, creepage)), dtype=float)
+    if not np.any(gain):
+        return LoopResult(np.full(N, float(creepage)), F, 1, 0.0)
     step = slope_step * (1.0 if creepage >= 0.0 else -1.0)
-    k = float(np.mean(np.asarray(tangential_force(np.full(N, creepage + step)), dtype=float) - F0) / step)
-    precondition = 1.0 - gain * k
+    k = (np.asarray(tangential_force(np.full(N, creepage + step)), dtype=float) - F) / step
+    mean = float(k.mean())
+    precondition = 1.0 - gain * mean
     dxi = np.zeros(N)
-    F = F0
     change = math.inf
-    for it in range(max_iterations + 1):
+    for evaluations in range(3, max_iterations + 3):
         residual = dxi - creepage_fluctuation(gain, F)
-        update = np.fft.irfft(np.fft.rfft(residual) / precondition, n=N)
+        update = _chord_step(gain, k - mean, precondition, residual)
         dxi = dxi - update
         change = float(np.max(np.abs(update)))
         F = np.asarray(tangential_force(creepage + dxi), dtype=float)
         if change <= tol:
-            return LoopResult(creepage + dxi, F, it + 1, change)
+            return LoopResult(creepage + dxi, F, evaluations, change)
     raise WheelsetError([f"the creepage and force loop did not converge to {tol:g} in {max_iterations} "
-                         f"iterations (last change {change:.3g}): the creep slope varies too much along the "
-                         "passage, or the wheelset is near an unstable point"])
+                         f"steps (last change {change:.3g}): the wheelset is near an unstable point (the creep "
+                         "slope changes sign along the passage, or the loop's gain exceeds one)"])
+
+
+def _chord_step(gain: np.ndarray, variation: np.ndarray, precondition: np.ndarray, residual: np.ndarray,
+                tol: float = 1e-12, most: int = 200) -> np.ndarray:
+    """``s`` of ``s - G (k s) = r``, ``k = mean + variation`` (N,): ``s = P^-1 (r + G (variation s))``."""
+    N = residual.size
+    r = np.fft.rfft(residual)
+    s = np.fft.irfft(r / precondition, n=N)
+    for _ in range(most):
+        new = np.fft.irfft((r + gain * np.fft.rfft(variation * s)) / precondition, n=N)
+        done = np.max(np.abs(new - s)) <= tol * max(np.max(np.abs(new)), 1e-300)
+        s = new
+        if done:
+            break
+    return s
 
 
 @dataclass(frozen=True)
@@ -275,7 +293,9 @@ def wheelset_passage(params, force, roughness, creepage_long, creepage_lat, spin
     the tangential force of each wheel closed along the passage (:func:`closed_loop`, the contact of
     :func:`~railrough.components.contact.wear.passage_contact`); ``creepage_long`` (W,) is each wheel's mean
     creepage (traction or braking).  Wheel 2 of a wheelset on a smooth opposite rail is damped by the creep
-    slope of the contact on a smooth rail at the wheel's static load and mean creepage."""
+    slope of the contact on a smooth rail at the wheel's static load and mean creepage (Carter's,
+    :func:`~railrough.components.contact.wear.creep_slope`; the contact on the profile gives Carter's force
+    on a smooth rail within 0.2 %, tests/unit/test_contact_along.py)."""
     model = params.contact.model if model is None else model
     if model not in ALONG_MODELS:
         raise WheelsetError([f"model = {model!r}: a wheelset's loop needs a contact model of "
@@ -288,21 +308,15 @@ def wheelset_passage(params, force, roughness, creepage_long, creepage_lat, spin
     xi0 = np.broadcast_to(np.asarray(creepage_long, dtype=float), (W,))
     lat = np.broadcast_to(np.asarray(creepage_lat, dtype=float), (W,))
     sp = np.broadcast_to(np.asarray(spin, dtype=float), (W,))
-    smooth = np.zeros(N)
     along = np.empty((W, N))
     iterations = np.zeros(W, dtype=int)
 
     def traction(w, xi):
         return passage_contact(params, F[w:w + 1], roughness, xi[None, :], lat[w:w + 1], sp[w:w + 1], model,
-                               V, loads[w:w + 1]).traction[0]
+                               V, loads[w:w + 1], wear=False).traction[0]
 
     for w in range(W):
-        slope = 0.0
-        if opposite == "smooth":
-            step = 1e-6 if xi0[w] >= 0.0 else -1e-6
-            at = [passage_contact(params, np.full((1, N), loads[w]), smooth, [v], lat[w:w + 1], sp[w:w + 1], model,
-                                  V, loads[w:w + 1]).traction[0].mean() for v in (xi0[w], xi0[w] + step)]
-            slope = (at[1] - at[0]) / step
+        slope = float(creep_slope(params, loads[w], xi0[w])) if opposite == "smooth" else 0.0
         gain = creepage_gain(wheelset, V, params.period_m, N, opposite, slope)
         loop = closed_loop(lambda xi, w=w: traction(w, xi), gain, float(xi0[w]), N, tol=tol)
         along[w], iterations[w] = loop.creepage, loop.iterations

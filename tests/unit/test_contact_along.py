@@ -104,3 +104,14 @@ def test_a_creepage_along_the_passage_is_refused_where_it_cannot_be_used():
     same = passage_wear(PARAMS, np.full(N, 1e5), np.zeros(N), np.full((1, N), 1e-3), [0.0], [0.0], model="fastsim")
     np.testing.assert_array_equal(same, passage_wear(PARAMS, np.full(N, 1e5), np.zeros(N), [1e-3], [0.0], [0.0],
                                                      model="fastsim"))
+
+
+@pytest.mark.parametrize("xi", [3e-4, -1.9e-3, 3.6e-3])
+def test_the_creep_slope_is_the_force_s_derivative_on_a_smooth_rail(xi):
+    from railrough.components.contact.wear import creep_slope
+
+    step = 1e-7
+    at = [passage_contact(PARAMS, np.full((1, N), 8.7e4), np.zeros(N), [v], [0.0], [0.0], model="steady2d",
+                          wear=False).traction[0].mean() for v in (xi - step, xi + step)]
+    assert float(creep_slope(PARAMS, 8.7e4, xi)) == pytest.approx((at[1] - at[0]) / (2 * step), rel=5e-3)
+    assert float(creep_slope(PARAMS, 8.7e4, 0.05)) == 0.0  # full slip
