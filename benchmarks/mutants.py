@@ -442,7 +442,32 @@ MUTANTS = (
     Mutant("the profile slope is gathered one interval late from the wrapped table", "components/contact/chebyshev2d.py",
            "        k += self._wrap\n", "        k += self._wrap + 1\n",
            ("tests/unit/test_contact_chebyshev2d.py",)),
-)
+
+    Mutant("the opposite wheel's force enters the gain with the wrong sign", "components/vehicle/wheelset.py",
+           "G[1:] = R * R / speed * (Y[:, 0, 0] + s * Y[:, 0, 1])", "G[1:] = R * R / speed * (Y[:, 0, 0] - s * Y[:, 0, 1])",
+           ("tests/unit/test_wheelset.py",)),
+    Mutant("the opposite rail's creep damper sits on the modelled wheel", "components/vehicle/wheelset.py",
+           "Y = wheelset.mobility(omega, (0.0, damper))", "Y = wheelset.mobility(omega, (damper, 0.0))",
+           ("tests/unit/test_wheelset.py",)),
+    Mutant("the creepage gain takes the radius once, not squared", "components/vehicle/wheelset.py",
+           "G[1:] = R * R / speed *", "G[1:] = R / speed *", ("tests/unit/test_wheelset.py",)),
+    Mutant("the wheelset responds to the force's harmonics conjugated (a lead for a lag)",
+           "components/vehicle/wheelset.py", "return np.fft.irfft(gain * np.fft.rfft(F), n=F.size)",
+           "return np.fft.irfft(np.conj(gain) * np.fft.rfft(F), n=F.size)", ("tests/unit/test_wheelset.py",)),
+    Mutant("the loop's preconditioner has the creep slope's sign reversed", "components/vehicle/wheelset.py",
+           "precondition = 1.0 - gain * mean", "precondition = 1.0 + gain * mean", ("tests/unit/test_wheelset.py",)),
+    Mutant("a position takes its neighbour's creepage along the passage", "components/contact/wear.py",
+           "    return xi[k_idx] if np.ndim(xi) else xi", "    return xi[(k_idx + 1) % xi.size] if np.ndim(xi) else xi",
+           ("tests/unit/test_contact_along.py",)),
+    Mutant("the positions of a cell take the creepages of the cells in turn", "components/contact/wear.py",
+           "np.tile(x_k, J) if np.ndim(x_k) else x_k, mu)", "np.repeat(x_k, J) if np.ndim(x_k) else x_k, mu)",
+           ("tests/unit/test_contact_along.py",)),
+    Mutant("Carter's force grows with the adhesion fraction, not its square", "components/contact/wear.py",
+           "force[k_idx] = -np.sign(x_k) * mu * F_w[k_idx] * (1.0 - gamma**2)",
+           "force[k_idx] = -np.sign(x_k) * mu * F_w[k_idx] * (1.0 - gamma)", ("tests/unit/test_contact_along.py",)),
+    Mutant("the creep slope on a smooth rail is half Carter's", "components/contact/wear.py",
+           "return -2.0 * params.contact.friction_coefficient * F * gamma / xi_s",
+           "return -1.0 * params.contact.friction_coefficient * F * gamma / xi_s", ("tests/unit/test_contact_along.py",)),)
 
 
 def _copy(dest: Path) -> None:
