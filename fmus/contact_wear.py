@@ -9,9 +9,17 @@ store integrates that part implicitly; measured once per speed, loads and
 creepages, :func:`railrough.components.contact.wear.wear_relaxation`) and the
 diagnostics ``wear_mean``, ``wear_max`` (m), and ``saturated`` (a creepage at or
 beyond saturation somewhere).  Wraps
-:func:`railrough.components.contact.wear.passage_wear`; stateless.  A
+:func:`railrough.components.contact.wear.passage_contact`; stateless.  A
 negative input force (a wheel that the linearised track model lifts off the
 rail) counts as no contact.
+
+Along the passage: the vehicle's ``creepage_long_variation[w,i]`` adds to each wheel's creepage at each
+grid point, and a wheelset's gains ``creepage_gain_re[w,n]``, ``creepage_gain_im[w,n]`` (the
+WheelsetDynamics FMU's) close each wheel's creepage and tangential force along the passage
+(:func:`railrough.components.vehicle.wheelset.loop_passage`, ``loop_evaluations`` contact evaluations in
+the block); both 0 (unconnected): the creepage of each wheel is one value, as before.  Outputs
+``tangential_force[w,i]`` (0 for the models without it, transient2d and fastsim), ``contact_force[w,i]``
+and ``creepage_long_along[w,i]``: what the contact used, for a vehicle that responds.
 """
 
 from __future__ import annotations
@@ -19,6 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..components.contact import wear as contact_wear
+from ..components.vehicle.wheelset import loop_passage
 from ._scenario import ScenarioSlave
 
 __all__ = ["ContactWear"]
@@ -42,6 +51,10 @@ class ContactWear(ScenarioSlave):
                                                                                "spin"))
         self.static_load = arrays["static_load_N"]
         self.relaxation_re, self.relaxation_im = arrays["wear_relaxation_re"], arrays["wear_relaxation_im"]
+        self.variation = arrays["creepage_long_variation"]
+        self.gain_re, self.gain_im = arrays["creepage_gain_re"], arrays["creepage_gain_im"]
+        self.tangential, self.normal = arrays["tangential_force"], arrays["contact_force"]
+        self.along = arrays["creepage_long_along"]
         self.params = None
         self._relaxations: dict[tuple, object] = {}
 
@@ -54,9 +67,23 @@ class ContactWear(ScenarioSlave):
         # A negative force of the linearised contact is a wheel off the rail: no contact, no wear there
         # (the track reports the loss of contact).
         force = np.maximum(self.force, 0.0)
-        wear = contact_wear.passage_wear(self.params, force, self.roughness, self.creepage_long, self.creepage_lat,
-                                         self.spin, speed=speed, static_load=loads)
+        creepage = self.creepage_long[:, None] + self.variation if self.variation.any() else self.creepage_long
+        if self.gain_re.any() or self.gain_im.any():
+            # each wheel's creepage and force closed along the passage by its wheelset's gains (harmonic 0: none)
+            gains = np.concatenate([np.zeros((self.WHEELS, 1)), self.gain_re + 1j * self.gain_im], axis=1)
+            res = loop_passage(self.params, force, self.roughness, creepage, self.creepage_lat, self.spin, gains,
+                               speed=speed, static_load=loads)
+            wear, traction, along, evaluations = res.wear, res.traction, res.creepage, int(res.iterations.sum())
+        else:
+            res = contact_wear.passage_contact(self.params, force, self.roughness, creepage, self.creepage_lat,
+                                               self.spin, speed=speed, static_load=loads)
+            wear, traction, evaluations = res.wear, res.traction, self.WHEELS
+            along = np.broadcast_to(creepage if np.ndim(creepage) == 2 else creepage[:, None], self.along.shape)
         self.wear[:] = wear
+        self.tangential[:] = 0.0 if traction is None else traction
+        self.normal[:] = force
+        self.along[:] = along
+        self._scalars["loop_evaluations"] = float(evaluations)
         key = (speed, *loads, *self.creepage_long, *self.creepage_lat, *self.spin)
         T = self._relaxations.get(key)
         if T is None:
@@ -69,7 +96,6 @@ class ContactWear(ScenarioSlave):
         self.relaxation_im[:] = T.imag
         self._scalars["wear_mean"] = float(wear.mean())
         self._scalars["wear_max"] = float(wear.max())
-        creepage = (self.creepage_long**2 + self.creepage_lat**2) ** 0.5
-        # the least saturation creepage of each wheel is at its least force
-        least = contact_wear.saturation_creepage(self.params, force.min(axis=1, keepdims=True))[:, 0]
-        self._scalars["saturated"] = bool(np.any(creepage >= least))
+        # a wheel saturates where its creepage along the passage reaches the saturation creepage of its force
+        total = (along**2 + self.creepage_lat[:, None] ** 2) ** 0.5
+        self._scalars["saturated"] = bool(np.any(total >= contact_wear.saturation_creepage(self.params, force)))

@@ -20,6 +20,7 @@ FMU_NAMES: dict[str, tuple[str, str]] = {
     "TrackDynamics": (".track_dynamics", "TrackDynamics"),
     "ContactWear": (".contact_wear", "ContactWear"),
     "VehicleCreepage": (".vehicle_creepage", "VehicleCreepage"),
+    "WheelsetDynamics": (".wheelset_dynamics", "WheelsetDynamics"),
 }
 
 #: Wheel offsets of the paper's four-wheel case (Class 87: bogie wheelbase 3.3 m, bogie centres 10 m).

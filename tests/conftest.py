@@ -6,7 +6,7 @@ classes, no FMU built), ``fmu`` (tests/fmu: built FMUs through fmpy),
 sweeps, the command line end to end); ``slow`` marks the long ones
 (``python -m pytest -m "not slow"`` while working).
 
-Fixtures: ``fmu_dir`` (the four FMUs of the small grid, one wheel),
+Fixtures: ``fmu_dir`` (the five FMUs of the small grid, one wheel),
 ``built_fmus`` (the FMUs of any structure, built once per process),
 ``small_scenario`` (a fast growth scenario on the small grid),
 ``cvehicle_fmu`` and ``fault_fmu`` (the vehicle FMUs in C).
@@ -82,7 +82,7 @@ def built_fmus():
 
 @pytest.fixture(scope="session")
 def fmu_dir() -> Path:
-    """The four FMUs of the small grid with one wheel."""
+    """The five FMUs of the small grid with one wheel."""
     return _built_fmus(SMALL_GRID, 1)
 
 

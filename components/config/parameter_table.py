@@ -401,6 +401,36 @@ PHYSICS: tuple[Declaration, ...] = (
     D("cell.seed", "integer", 0, "1", "[0, 2147483647]",
       "seed of numpy's generator drawing the cell's bay lengths and pad factors", RAILROUGH,
       why="any seed an FMI integer (32 bits, signed) holds", label="cell seed"),
+    D("wheelset.model", "choice", "rigid", "1", "",
+      "the wheelsets' rotation: rigid (each wheel's creepage constant along the passage, the paper's) or torsion "
+      "(each wheel on a wheelset whose rotation follows its tangential force: the creepage varies along the "
+      "passage, docs/vehicle.md)", RAILROUGH, choices=("rigid", "torsion")),
+    D("wheelset.wheel_inertia_kg_m2", "real", 110.0, "kg.m2", "[1, 10000]",
+      "wheelset.model torsion: polar moment of inertia of each wheel with its half of the axle", RAILROUGH,
+      why="from a light-rail wheel to far over a locomotive's; 110: a 1.15 m wheel of about 500 kg lies between "
+          "the uniform disc (83 kg m2) and its mass at the rim (140 kg m2)", label="wheel inertia"),
+    D("wheelset.axle_stiffness_N_m_rad", "real", 5.5e6, "N.m/rad", "[1e4, 1e10]",
+      "wheelset.model torsion: torsional stiffness of the axle between the wheels", RAILROUGH,
+      why="from a hollow light axle to a rigid one; 5.5e6: G pi d^4 / (32 l) of a solid steel axle of d = 180 mm "
+          "over l = 1.5 m", label="axle torsional stiffness"),
+    D("wheelset.axle_damping_ratio", "real", 0.02, "1", "[0, 1]",
+      "wheelset.model torsion: damping ratio of the two wheels' torsional mode", RAILROUGH,
+      why="from none to critical; 0.02: an assumed structural damping of a steel axle", label="axle damping ratio"),
+    D("wheelset.drive_inertia_kg_m2", "real", 0.0, "kg.m2", "[0, 100000]",
+      "wheelset.model torsion: inertia of the drive (motor rotor and gears, or a brake disc) referred to the axle, "
+      "i^2 J_m, coupled to the opposite wheel; 0: none", RAILROUGH,
+      why="from none to a hundred times a wheel's (a traction motor of 10 kg m2 behind a gear ratio of 7 is "
+          "490 kg m2)", label="drive inertia"),
+    D("wheelset.drive_stiffness_N_m_rad", "real", 0.0, "N.m/rad", "[0, 1e10]",
+      "wheelset.model torsion: torsional stiffness of the drive's coupling referred to the axle, i^2 k_m (> 0 "
+      "with a drive)", RAILROUGH, why="from none to a rigid coupling", label="drive coupling stiffness"),
+    D("wheelset.drive_damping_ratio", "real", 0.0, "1", "[0, 1]",
+      "wheelset.model torsion: damping ratio of the drive's coupling", RAILROUGH,
+      why="from none to critical", label="drive damping ratio"),
+    D("wheelset.opposite_rail", "choice", "smooth", "1", "",
+      "wheelset.model torsion: the rail under each wheelset's other wheel: smooth (its force follows its own "
+      "creepage, a creep damper) or the same as the modelled rail (both wheels feel the same force)", RAILROUGH,
+      choices=("smooth", "same")),
     D("numerics.grid_points", "integer", 600, "1", "[16, 100000]",
       "points N per sleeper bay (x = 0 above a sleeper; a cell of several bays has N per bay); structural in the FMUs", NUMERICAL, why="from 16 points (7 harmonics) to 6 um spacing on Table 1's bay, far under any contact patch"),
     D("numerics.min_wavelength_m", "real", 0.005, "m", "[0.0001, 2]",

@@ -143,6 +143,15 @@ def _cross_checks(doc: Mapping[str, Any]) -> list[str]:
         problems.append(
             f"rail.youngs_modulus_Pa / rail.shear_modulus_Pa give Poisson's ratio {nu_rail:.3f}, "
             "outside (0, 0.5); set contact.poisson_ratio explicitly")
+    ws = doc["wheelset"]
+    if ws["model"] == "torsion" and ws["drive_inertia_kg_m2"] > 0.0 and not ws["drive_stiffness_N_m_rad"] > 0.0:
+        problems.append(f"wheelset.drive_stiffness_N_m_rad = {ws['drive_stiffness_N_m_rad']!r}: a drive "
+                        f"(wheelset.drive_inertia_kg_m2 = {ws['drive_inertia_kg_m2']!r}) needs a coupling "
+                        "stiffness, in (0, 1e10]")
+    if ws["model"] == "torsion" and doc["contact"]["model"] not in ("steady2d", "carter"):
+        problems.append(f"wheelset.model = 'torsion' with contact.model = {doc['contact']['model']!r}: the loop "
+                        "of creepage and force needs the force along the passage, of contact.model steady2d or "
+                        "carter")
     return problems + cell_problems(doc) + offsets_problems(doc["operation"]["wheel_offsets_m"])
 
 

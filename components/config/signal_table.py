@@ -33,16 +33,20 @@ from dataclasses import dataclass
 from typing import Iterable
 
 __all__ = ["Signal", "SIGNALS", "SHAPES", "MODELS", "INSTANCES", "by_name", "vehicle_signals", "inputs_of",
-           "outputs_of", "observed", "element_names", "MAX_HEIGHT_M", "MAX_WEAR_M", "MAX_FORCE_N"]
+           "outputs_of", "observed", "element_names", "MAX_HEIGHT_M", "MAX_WEAR_M", "MAX_FORCE_N", "MAX_GAIN_1_N",
+           "WHEELSET"]
 
 STORE, TRACK, CONTACT, VEHICLE = "RoughnessStore", "TrackDynamics", "ContactWear", "VehicleCreepage"
+WHEELSET = "WheelsetDynamics"
 #: The FMUs of railrough, in the order of their system description.
-MODELS = (STORE, TRACK, CONTACT, VEHICLE)
+MODELS = (STORE, TRACK, CONTACT, VEHICLE, WHEELSET)
 #: The component (instance) names railrough's own system gives them.
-INSTANCES = {STORE: "store", TRACK: "track", CONTACT: "contact", VEHICLE: "vehicle"}
+INSTANCES = {STORE: "store", TRACK: "track", CONTACT: "contact", VEHICLE: "vehicle", WHEELSET: "wheelset"}
 #: What one value of each shape stands for, and the FMI index it takes (1-based, scalarised).
 SHAPES = {"scalar": (), "wheel": ("w",), "point": ("i",), "wheel,point": ("w", "i"), "band": ("b",),
-          "harmonic": ("n",)}
+          "harmonic": ("n",), "wheel,harmonic": ("w", "n")}
+#: The largest creepage gain an input may carry [1/N]: a wheelset's is about 1e-9 to 1e-7.
+MAX_GAIN_1_N = 1.0e-3
 
 #: The largest rail profile height a store, a file or an input may hold [m]: beyond it the model
 #: (small roughness under a Hertzian contact) no longer describes a rail.
@@ -91,6 +95,9 @@ class Signal:
         The scenario key whose default is an input's start value, when it is
         not ``declaration`` (the force a wheel presses with when nothing is
         connected: its static load).
+    optional : bool
+        An input that another tool's producer may lack: connected only where
+        the producing FMU declares it (its consumers keep the start value).
     """
 
     name: str
@@ -105,6 +112,7 @@ class Signal:
     observed_at: str = ""
     kind: str = "real"
     start: str = ""
+    optional: bool = False
 
     @property
     def per_wheel(self) -> bool:
@@ -157,12 +165,30 @@ SIGNALS: tuple[Signal, ...] = (
       observed_at=STORE),
     S("force", "N", "wheel,point", TRACK, (CONTACT,), "normal force of wheel {w} at x_{i}",
       interval=f"[-{MAX_FORCE_N!r}, {MAX_FORCE_N!r}]", start="wheel.static_load_N"),
-    S("speed_m_s", "m/s", "scalar", VEHICLE, (TRACK, CONTACT), "train speed in the block",
+    S("speed_m_s", "m/s", "scalar", VEHICLE, (TRACK, CONTACT, WHEELSET), "train speed in the block",
       declaration="operation.speed_m_s", result="speed_m_s", observed_at=TRACK),
-    S("static_load_N", "N", "wheel", VEHICLE, (TRACK, CONTACT), "static load of wheel {w} in the block",
+    S("static_load_N", "N", "wheel", VEHICLE, (TRACK, CONTACT, WHEELSET), "static load of wheel {w} in the block",
       declaration="wheel.static_load_N", result="static_load_N", observed_at=TRACK),
-    S("creepage_long", "1", "wheel", VEHICLE, (CONTACT,), "longitudinal creepage of wheel {w} in the block",
+    S("creepage_long", "1", "wheel", VEHICLE, (CONTACT, WHEELSET), "longitudinal creepage of wheel {w} in the block",
       declaration="contact.creepage_long", result="creepage_long", observed_at=CONTACT),
+    S("creepage_long_variation", "1", "wheel,point", VEHICLE, (CONTACT,),
+      "longitudinal creepage of wheel {w} at x_{i} less creepage_long[{w}]: the vehicle's creepage along the "
+      "passage (0: constant)", interval="[-1, 1]", optional=True),
+    S("creepage_gain_re", "1/N", "wheel,harmonic", WHEELSET, (CONTACT,),
+      "real part of G_{n} of wheel {w}: the creepage fluctuation of its wheelset's response at harmonic {n} of "
+      "the passage, per unit of its tangential force there (0: a rigid wheelset)",
+      interval=f"[-{MAX_GAIN_1_N!r}, {MAX_GAIN_1_N!r}]", optional=True),
+    S("creepage_gain_im", "1/N", "wheel,harmonic", WHEELSET, (CONTACT,),
+      "imaginary part of G_{n} of wheel {w} (see creepage_gain_re)", interval=f"[-{MAX_GAIN_1_N!r}, {MAX_GAIN_1_N!r}]",
+      optional=True),
+    S("tangential_force", "N", "wheel,point", CONTACT, (), "tangential force on wheel {w} at x_{i} (along the "
+      "travel; opposite to the creepage; 0 off the rail)"),
+    S("contact_force", "N", "wheel,point", CONTACT, (), "normal force of wheel {w} at x_{i} the contact was "
+      "solved with (the track's, clipped at 0)"),
+    S("creepage_long_along", "1", "wheel,point", CONTACT, (), "longitudinal creepage of wheel {w} at x_{i} the "
+      "contact used: its mean, the vehicle's variation and its wheelset's response"),
+    S("loop_evaluations", "1", "scalar", CONTACT, (), "contact evaluations of the wheelsets' loops in the block "
+      "(one per wheel without a loop)", result="loop_evaluations"),
     S("creepage_lat", "1", "wheel", VEHICLE, (CONTACT,), "lateral creepage of wheel {w} in the block",
       declaration="contact.creepage_lat", result="creepage_lat", observed_at=CONTACT),
     S("spin", "1/m", "wheel", VEHICLE, (CONTACT,), "spin creepage of wheel {w} in the block",

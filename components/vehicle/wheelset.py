@@ -42,7 +42,7 @@ from ...errors import RailroughError
 from ..contact.wear import ALONG_MODELS, creep_slope, passage_contact
 
 __all__ = ["Wheelset", "WheelsetError", "OPPOSITE", "creepage_gain", "creepage_fluctuation", "closed_loop",
-           "LoopResult", "WheelsetPassage", "wheelset_passage"]
+           "LoopResult", "WheelsetPassage", "loop_passage", "wheelset_passage"]
 
 #: What the opposite rail is: the same as the modelled one, or smooth (:func:`creepage_gain`).
 OPPOSITE = ("smooth", "same")
@@ -79,8 +79,8 @@ class Wheelset:
         Damping ratio of the drive's coupling (on the drive against a fixed axle).
     """
 
-    radius_m: float = 0.46
-    wheel_inertia_kg_m2: float = 60.0
+    radius_m: float = 0.575
+    wheel_inertia_kg_m2: float = 110.0
     axle_stiffness_N_m_rad: float = 5.5e6
     axle_damping_ratio: float = 0.02
     drive_inertia_kg_m2: float = 0.0
@@ -102,6 +102,13 @@ class Wheelset:
                             f"(drive_inertia_kg_m2 = {self.drive_inertia_kg_m2!r}) needs a coupling stiffness > 0")
         if problems:
             raise WheelsetError(problems)
+
+    @classmethod
+    def of(cls, params) -> "Wheelset":
+        """The wheelset of a parameter set: ``[wheelset]`` and the wheel's radius."""
+        w = params.wheelset
+        return cls(params.wheel.radius_m, w.wheel_inertia_kg_m2, w.axle_stiffness_N_m_rad, w.axle_damping_ratio,
+                   w.drive_inertia_kg_m2, w.drive_stiffness_N_m_rad, w.drive_damping_ratio)
 
     @property
     def has_drive(self) -> bool:
@@ -211,27 +218,30 @@ class LoopResult:
     change: float
 
 
-def closed_loop(tangential_force: Callable[[np.ndarray], np.ndarray], gain: np.ndarray, creepage: float,
+def closed_loop(tangential_force: Callable[[np.ndarray], np.ndarray], gain: np.ndarray, creepage,
                 points: int, tol: float = 1e-9, max_iterations: int = 30, slope_step: float = 1e-6) -> LoopResult:
     """Solve ``delta xi = G [F(xi_0 + delta xi)]`` along the passage to ``tol`` (absolute creepage).
 
     ``tangential_force(xi)`` is the contact's force of wheel 1 at each of the ``points`` grid points for the
-    creepage ``xi`` (N,) there.  Chord-Newton steps: the Jacobian ``I - G k(x)`` of the residual
-    ``r = delta xi - G F`` with the creep slope ``k(x) = dF/dxi`` of each position at the operating point (a
+    creepage ``xi`` (N,) there; ``creepage`` is ``xi_0``, one value or one per grid point (a creepage the
+    vehicle varies along the passage, to which the wheelset's response adds).  Chord-Newton steps: the
+    Jacobian ``I - G k(x)`` of the residual ``r = delta xi - G F`` with the creep slope ``k(x) = dF/dxi`` of each position at the operating point (a
     finite difference of ``slope_step``); each step's linear system is solved without the contact, by
     iterations preconditioned with the mean slope (diagonal per harmonic, ``1 - G_n mean(k)``), which
     converge as fast as the slope's variation along the passage is small against its mean.
     """
-    if not math.isfinite(creepage):
-        raise WheelsetError([f"creepage = {creepage!r}: must be finite"])
     N = int(points)
     if N // 2 + 1 != gain.size:
         raise WheelsetError([f"points = {points!r}: the gains are for {gain.size} harmonics (N // 2 + 1)"])
-    F = np.asarray(tangential_force(np.full(N, creepage)), dtype=float)
+    base = np.array(np.broadcast_to(np.asarray(creepage, dtype=float), (N,)))
+    if not np.all(np.isfinite(base)):
+        raise WheelsetError([f"creepage: {base[~np.isfinite(base)][0]!r} is not finite"])
+    creepage = base
+    F = np.asarray(tangential_force(base), dtype=float)
     if not np.any(gain):
-        return LoopResult(np.full(N, float(creepage)), F, 1, 0.0)
-    step = slope_step * (1.0 if creepage >= 0.0 else -1.0)
-    k = (np.asarray(tangential_force(np.full(N, creepage + step)), dtype=float) - F) / step
+        return LoopResult(base, F, 1, 0.0)
+    step = slope_step * (1.0 if base.mean() >= 0.0 else -1.0)
+    k = (np.asarray(tangential_force(base + step), dtype=float) - F) / step
     mean = float(k.mean())
     precondition = 1.0 - gain * mean
     dxi = np.zeros(N)
@@ -286,16 +296,16 @@ class WheelsetPassage:
     iterations: np.ndarray
 
 
-def wheelset_passage(params, force, roughness, creepage_long, creepage_lat, spin, wheelset: Wheelset,
-                     opposite: str = "smooth", model: str | None = None, speed: float | None = None,
-                     static_load=None, tol: float = 1e-9) -> WheelsetPassage:
-    """The wear of one passage with each wheel on a wheelset of its own (:class:`Wheelset`), the creepage and
-    the tangential force of each wheel closed along the passage (:func:`closed_loop`, the contact of
-    :func:`~railrough.components.contact.wear.passage_contact`); ``creepage_long`` (W,) is each wheel's mean
-    creepage (traction or braking).  Wheel 2 of a wheelset on a smooth opposite rail is damped by the creep
-    slope of the contact on a smooth rail at the wheel's static load and mean creepage (Carter's,
-    :func:`~railrough.components.contact.wear.creep_slope`; the contact on the profile gives Carter's force
-    on a smooth rail within 0.2 %, tests/unit/test_contact_along.py)."""
+def loop_passage(params, force, roughness, creepage_long, creepage_lat, spin, gains, model: str | None = None,
+                 speed: float | None = None, static_load=None, tol: float = 1e-9) -> WheelsetPassage:
+    """The wear of one passage with each wheel's creepage and tangential force closed along the passage by its
+    wheelset's gains (:func:`closed_loop`; the contact of
+    :func:`~railrough.components.contact.wear.passage_contact`).
+
+    ``creepage_long`` (W,) or (W, N): each wheel's creepage, constant or as the vehicle varies it along the
+    passage; ``gains`` (W, N // 2 + 1) complex: each wheel's ``G_n`` (:func:`creepage_gain`; a row of zeros is
+    a rigid wheelset, whose creepage the contact takes as it is).
+    """
     model = params.contact.model if model is None else model
     if model not in ALONG_MODELS:
         raise WheelsetError([f"model = {model!r}: a wheelset's loop needs a contact model of "
@@ -305,20 +315,44 @@ def wheelset_passage(params, force, roughness, creepage_long, creepage_lat, spin
     V = float(params.operation.speed_m_s if speed is None else speed)
     loads = np.broadcast_to(np.asarray(params.wheel.static_load_N if static_load is None else static_load,
                                        dtype=float), (W,))
-    xi0 = np.broadcast_to(np.asarray(creepage_long, dtype=float), (W,))
+    xi = np.asarray(creepage_long, dtype=float)
+    base = np.array(np.broadcast_to(xi[:, None] if xi.ndim == 1 else xi, (W, N)))
     lat = np.broadcast_to(np.asarray(creepage_lat, dtype=float), (W,))
     sp = np.broadcast_to(np.asarray(spin, dtype=float), (W,))
-    along = np.empty((W, N))
-    iterations = np.zeros(W, dtype=int)
+    G = np.asarray(gains, dtype=complex)
+    if G.shape != (W, N // 2 + 1):
+        raise WheelsetError([f"gains: shape {G.shape}, expected ({W}, {N // 2 + 1}): the wheels and the harmonics "
+                             "0 .. N // 2"])
+    iterations = np.ones(W, dtype=int)
 
-    def traction(w, xi):
-        return passage_contact(params, F[w:w + 1], roughness, xi[None, :], lat[w:w + 1], sp[w:w + 1], model,
+    def traction(w, x):
+        return passage_contact(params, F[w:w + 1], roughness, x[None, :], lat[w:w + 1], sp[w:w + 1], model,
                                V, loads[w:w + 1], wear=False).traction[0]
 
     for w in range(W):
-        slope = float(creep_slope(params, loads[w], xi0[w])) if opposite == "smooth" else 0.0
-        gain = creepage_gain(wheelset, V, params.period_m, N, opposite, slope)
-        loop = closed_loop(lambda xi, w=w: traction(w, xi), gain, float(xi0[w]), N, tol=tol)
-        along[w], iterations[w] = loop.creepage, loop.iterations
-    result = passage_contact(params, F, roughness, along, lat, sp, model, V, loads)
-    return WheelsetPassage(result.wear, along, result.traction, iterations)
+        if np.any(G[w]):
+            loop = closed_loop(lambda x, w=w: traction(w, x), G[w], base[w], N, tol=tol)
+            base[w], iterations[w] = loop.creepage, loop.iterations
+    result = passage_contact(params, F, roughness, base, lat, sp, model, V, loads)
+    return WheelsetPassage(result.wear, base, result.traction, iterations)
+
+
+def wheelset_passage(params, force, roughness, creepage_long, creepage_lat, spin, wheelset: Wheelset,
+                     opposite: str = "smooth", model: str | None = None, speed: float | None = None,
+                     static_load=None, tol: float = 1e-9) -> WheelsetPassage:
+    """The wear of one passage with each wheel on a wheelset of its own (:class:`Wheelset`): the gains of
+    :func:`creepage_gain` and :func:`loop_passage`; ``creepage_long`` (W,) is each wheel's mean creepage
+    (traction or braking).  Wheel 2 of a wheelset on a smooth opposite rail is damped by the creep slope of
+    the contact on a smooth rail at the wheel's static load and mean creepage (Carter's,
+    :func:`~railrough.components.contact.wear.creep_slope`; the contact on the profile gives Carter's force
+    on a smooth rail within 0.2 %, tests/unit/test_contact_along.py)."""
+    F = np.atleast_2d(np.asarray(force, dtype=float))
+    W, N = F.shape
+    V = float(params.operation.speed_m_s if speed is None else speed)
+    loads = np.broadcast_to(np.asarray(params.wheel.static_load_N if static_load is None else static_load,
+                                       dtype=float), (W,))
+    xi0 = np.broadcast_to(np.asarray(creepage_long, dtype=float), (W,))
+    gains = np.array([creepage_gain(wheelset, V, params.period_m, N, opposite,
+                                    float(creep_slope(params, loads[w], xi0[w])) if opposite == "smooth" else 0.0)
+                      for w in range(W)])
+    return loop_passage(params, F, roughness, xi0, creepage_lat, spin, gains, model, V, loads, tol)

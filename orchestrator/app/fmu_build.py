@@ -16,7 +16,7 @@ __all__ = ["build_command", "build_fmus", "fmus_for"]
 
 def build_command(out: str | Path, grid_points: int | None = None, wheels: int | None = None,
                   wheel_offsets: Sequence[float] | None = None, bays: int | None = None) -> list[str]:
-    """The command that builds the four FMUs into ``out`` for the structure given (defaults otherwise)."""
+    """The command that builds the five FMUs into ``out`` for the structure given (defaults otherwise)."""
     cmd = [sys.executable, "-m", "railrough.fmus.build", "--out", str(out)]
     for flag, value in (("--grid-points", grid_points), ("--wheels", wheels),
                         ("--wheel-offsets", ",".join(repr(float(v)) for v in wheel_offsets) if wheel_offsets else None),

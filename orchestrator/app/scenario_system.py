@@ -1,15 +1,16 @@
-"""railrough's system of a scenario: four components, their connections and parameters.
+"""railrough's system of a scenario: five components, their connections and parameters.
 
 The master runs any system; this module builds the one a scenario describes
 (``docs/architecture.md``)::
 
     vehicle --creepages, speed, loads--> contact
     vehicle --speed, loads-------------> track
+    vehicle --speed, loads, creepages--> wheelset --creepage gains--> contact
     store --roughness--> track --force--> contact --wear--> store
     store --roughness--------------------> contact
 
 Components ``store`` (RoughnessStore), ``track`` (TrackDynamics), ``contact``
-(ContactWear) and ``vehicle`` (VehicleCreepage); the connections are the
+(ContactWear), ``vehicle`` (VehicleCreepage) and ``wheelset`` (WheelsetDynamics); the connections are the
 signal table's (:mod:`railrough.components.config.signal_table`: each signal from
 its producer to each of its consumers, element by element).  Every
 parameter is bound explicitly: the physics set for the track and the
@@ -33,7 +34,7 @@ from railrough.components.config.scenario import Scenario, ScenarioError, load_s
 from ..cosim.system import Component, Connection
 from .system import RailroughSystem
 
-__all__ = ["COMPONENTS", "system_from_scenario", "connections"]
+__all__ = ["COMPONENTS", "system_from_scenario", "connections", "optional_connection", "drop_absent_optional"]
 
 #: Component (instance) name -> the railrough FMU it runs.
 COMPONENTS = {instance: model for model, instance in signals.INSTANCES.items()}
@@ -85,7 +86,7 @@ def system_from_scenario(scenario: dict[str, Any] | str | Path | None = None,
     per_block = {s.declaration for s in signals.vehicle_signals()}
     physics = {k: v for k, v in flat.items() if k.partition("[")[0] not in per_block}  # the vehicle's inputs
     track = {**physics, "cache.directory": sc.settings.operator_cache}
-    params = {"store": store, "track": track, "contact": dict(physics), "vehicle": vehicle}
+    params = {"store": store, "track": track, "contact": dict(physics), "vehicle": vehicle, "wheelset": dict(physics)}
     fmu_dir = Path(fmu_dir) if fmu_dir else None
     comps = [Component(name, model, str(fmu_dir / f"{model}.fmu") if fmu_dir else None, params[name])
              for name, model in COMPONENTS.items()]
@@ -116,3 +117,27 @@ def replace(system: RailroughSystem, components: dict[str, dict[str, Any]]) -> N
         comp = system.component(name)
         comp.model, comp.fmu, comp.parameters = None, entry["fmu"], dict(entry.get("parameters", {}))
         system.files = [f for f in system.files if not f.startswith(f"{name}.")]
+
+
+def optional_connection(connection: Connection) -> bool:
+    """A connection of an optional signal of the signal table (one another tool's producer may lack)."""
+    try:
+        return signals.by_name(connection.output.partition("[")[0]).optional
+    except KeyError:
+        return False
+
+
+def drop_absent_optional(system, slaves: dict) -> list[str]:
+    """Drop the connections of optional signals (:attr:`~railrough.components.config.signal_table.Signal.optional`)
+    whose producer does not declare them (another tool's FMU in a component's place): their consumers keep the
+    start value.  Returns the signals dropped, as ``component.name``."""
+    kept, dropped = [], []
+    for c in system.connections:
+        if optional_connection(c) and c.source in slaves and c.output not in slaves[c.source].variables:
+            label = f"{c.source}.{c.output.partition('[')[0]}"
+            if label not in dropped:
+                dropped.append(label)
+            continue
+        kept.append(c)
+    system.connections = kept
+    return dropped

@@ -26,6 +26,7 @@ from ..cosim import fmu_slave
 from ..cosim.archives import ArchiveRefused
 from ..cosim.backends import open_fmu, register_backend
 from ..cosim.fmu_slave import FmuSlave
+from ..cosim.algorithms import Links
 from ..cosim.master import prepare_slaves
 from ..cosim.slaves import FmuRefused, InstanceSlave, Slave, SlaveError, model_description
 from ..cosim.system import Component, System
@@ -61,8 +62,33 @@ def open_local(component: Component, unzip_dir: str | Path | None = None,
 
 
 def open_slaves(system: System, backend: str, work_dir: Path | None = None) -> dict[str, Slave]:
-    """One slave per component of a railrough system (its structure for the in-process backend)."""
-    return prepare_slaves(system, backend, work_dir, structure=getattr(system, "structure", {}))
+    """One slave per component of a railrough system (its structure for the in-process backend).
+
+    The connections of optional signals whose producer does not declare them (another tool's FMU in a
+    component's place) are left out, and said among the system's warnings
+    (:func:`~.scenario_system.drop_absent_optional`); every other connection is checked as the engine does.
+    """
+    # railrough's signal table, read when a system is opened: a host that imports this module for FmuSlave
+    # alone loads nothing of railrough's components
+    from .scenario_system import drop_absent_optional, optional_connection
+
+    full = list(system.connections)
+    system.connections = [c for c in full if not optional_connection(c)]
+    try:
+        slaves = prepare_slaves(system, backend, work_dir, structure=getattr(system, "structure", {}))
+    finally:
+        system.connections = full
+    try:
+        for label in drop_absent_optional(system, slaves):
+            notice = f"{label}: not declared by the FMU in its place; its consumers keep their start values"
+            if notice not in system.warnings:
+                system.warnings.append(notice)
+        Links(system.connections, slaves)
+    except Exception:
+        for s in slaves.values():
+            s.terminate()
+        raise
+    return slaves
 
 
 register_backend(LOCAL, open_local)

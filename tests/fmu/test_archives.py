@@ -349,7 +349,7 @@ def test_built_fmus_extract_whole(tmp_path, fmu_dir):
 def test_a_normal_ssp_still_extracts_and_runs(tmp_path, small_scenario):
     ssp = export_ssp(_scenario(small_scenario, tmp_path), tmp_path / "system.ssp")
     system = read_system(ssp, tmp_path / "x")
-    assert {c.name for c in system.components} == {"store", "track", "contact", "vehicle"}
+    assert {c.name for c in system.components} == {"store", "track", "contact", "vehicle", "wheelset"}
     assert all(Path(c.fmu).is_relative_to(tmp_path / "x") and Path(c.fmu).is_file() for c in system.components)
     result = run(ssp, tmp_path / "o", backend="fmu", quiet=True, plots=False)
     assert result["finished"]

@@ -25,7 +25,8 @@ def test_a_structure_is_built_once_and_then_taken_from_the_cache(tmp_path, count
     again = build.cached_fmus(48, cache=tmp_path)
     assert first == again and len(counted) == 1
     assert sorted(p.name for p in first.glob("*.fmu")) == ["ContactWear.fmu", "RoughnessStore.fmu",
-                                                           "TrackDynamics.fmu", "VehicleCreepage.fmu"]
+                                                           "TrackDynamics.fmu", "VehicleCreepage.fmu",
+                                                           "WheelsetDynamics.fmu"]
     key = json.loads((first / "built.json").read_text())
     assert key["structure"]["GRID_POINTS"] == 48 and key["package"].startswith("railrough_fmu_")
     other = build.cached_fmus(48, wheel_offsets=[0.0, 2.7], cache=tmp_path)

@@ -231,7 +231,7 @@ def test_an_annotation_naming_a_component_the_system_lacks_is_refused_in_one_lin
         run(broken, tmp_path / "b", backend="local", quiet=True, plots=False)
     assert err.value.problems == [
         "annotation org.railrough.run names the component 'vehicle' (model VehicleCreepage, FMU VehicleCreepage.fmu), "
-        "which is not in the system and runs in none of its components: contact, store, track"]
+        "which is not in the system and runs in none of its components: contact, store, track, wheelset"]
 
 
 def test_the_variables_a_user_names_are_recorded_alone(small_scenario, tmp_path):
@@ -317,8 +317,8 @@ def _count_calls(monkeypatch, package: str = "railrough"):
     interaction = importlib.import_module(f"{package}.components.track.interaction")
     wear = importlib.import_module(f"{package}.components.contact.wear")
     counts = {"solve": 0, "wear": 0, "relaxation": 0}
-    solve, passage_wear, own_response = (interaction.WheelTrackInteraction.solve, wear.passage_wear,
-                                         wear.own_response)
+    solve, passage_contact, own_response = (interaction.WheelTrackInteraction.solve, wear.passage_contact,
+                                            wear.own_response)
     probing = []
 
     def counted_solve(self, *a, **k):
@@ -327,7 +327,7 @@ def _count_calls(monkeypatch, package: str = "railrough"):
 
     def counted_wear(*a, **k):
         counts["wear"] += 0 if probing else 1
-        return passage_wear(*a, **k)
+        return passage_contact(*a, **k)
 
     def counted_relaxation(*a, **k):
         counts["relaxation"] += 1
@@ -338,7 +338,7 @@ def _count_calls(monkeypatch, package: str = "railrough"):
             probing.pop()
 
     monkeypatch.setattr(interaction.WheelTrackInteraction, "solve", counted_solve)
-    monkeypatch.setattr(wear, "passage_wear", counted_wear)
+    monkeypatch.setattr(wear, "passage_contact", counted_wear)
     monkeypatch.setattr(wear, "own_response", counted_relaxation)
     return counts
 
@@ -423,11 +423,14 @@ def test_the_gauss_seidel_order_is_derived_from_the_output_dependencies(small_sc
         assert {n: s.feedthrough(o) for n, s, o in [("track", slaves["track"], "force[1,1]"),
                                                      ("contact", slaves["contact"], "wear[1]"),
                                                      ("store", slaves["store"], "roughness[1]"),
-                                                     ("vehicle", slaves["vehicle"], "speed_m_s")]} == {
-            "track": True, "contact": True, "store": False, "vehicle": False}
+                                                     ("vehicle", slaves["vehicle"], "speed_m_s"),
+                                                     ("wheelset", slaves["wheelset"], "creepage_gain_re[1,1]")]} == {
+            "track": True, "contact": True, "store": False, "vehicle": False, "wheelset": True}
         names = [c.name for c in system.components]
-        assert derive_order(names, system.connections, slaves) == ["track", "contact", "store", "vehicle"]
-        assert derive_order(names[::-1], system.connections, slaves) == ["track", "contact", "vehicle", "store"]
+        # the feedthrough components after those that feed them (the wheelset's gains before the contact)
+        assert derive_order(names, system.connections, slaves) == ["track", "wheelset", "contact", "store", "vehicle"]
+        assert derive_order(names[::-1], system.connections, slaves) == ["wheelset", "track", "contact", "vehicle",
+                                                                         "store"]
     finally:
         for s in slaves.values():
             s.terminate()

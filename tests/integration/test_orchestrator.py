@@ -138,9 +138,10 @@ def test_resume_after_kill(scenario, fmu_dir, reference, tmp_path):
 def test_exported_ssp_runs_to_the_same_result(scenario, reference, tmp_path):
     ssp = export_ssp(scenario, tmp_path / "system.ssp")
     system = read_system(ssp, tmp_path / "x")
-    assert {c.name for c in system.components} == {"store", "track", "contact", "vehicle"}
-    # profile (to track and contact), forces, wear, the contact's own response (2 x N / 2); speed, load, 3 creepages
-    assert len(system.connections) == 5 * N + 7
+    assert {c.name for c in system.components} == {"store", "track", "contact", "vehicle", "wheelset"}
+    # profile (to track and contact), forces, wear, the contact's own response (2 x N / 2), the vehicle's creepage
+    # along the passage, the wheelset's gains (2 x N / 2); speed, load, 3 creepages; the wheelset's speed, load, creepage
+    assert len(system.connections) == 7 * N + 10
     assert system.component("store").parameters["initial.seed"] == 11
     b, _ = load(reference[0])
     for backend in ("fmu", "local"):
@@ -276,7 +277,7 @@ def test_failure_in_a_block_keeps_the_completed_blocks(tmp_path, capsys, monkeyp
     from railrough.orchestrator.cli import main
 
     calls = {"n": 0, "probing": False}
-    real, own_response = wear.passage_wear, wear.own_response
+    real, own_response = wear.passage_contact, wear.own_response
 
     def failing(*args, **kwargs):  # the third block's wear evaluation fails
         calls["n"] += 0 if calls["probing"] else 1
@@ -291,7 +292,7 @@ def test_failure_in_a_block_keeps_the_completed_blocks(tmp_path, capsys, monkeyp
         finally:
             calls["probing"] = False
 
-    monkeypatch.setattr(wear, "passage_wear", failing)
+    monkeypatch.setattr(wear, "passage_contact", failing)
     monkeypatch.setattr(wear, "own_response", probe)
     scen = tmp_path / "s.toml"
     scen.write_text(scenario_text)

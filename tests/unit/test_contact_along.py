@@ -3,7 +3,6 @@ tangential force of each wheel position are those of its own creepage (superposi
 each solved with one creepage), Carter's closed form on a smooth rail, and the hand calculation of the
 wear of a creepage varying over the bay."""
 
-import math
 
 import numpy as np
 import pytest

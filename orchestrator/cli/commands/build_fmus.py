@@ -1,4 +1,4 @@
-"""``railrough build-fmus --out DIR [SCENARIO.toml]``: build the four FMUs into DIR/<Name>.fmu."""
+"""``railrough build-fmus --out DIR [SCENARIO.toml]``: build the five FMUs into DIR/<Name>.fmu."""
 
 from __future__ import annotations
 
@@ -21,8 +21,8 @@ The grid size, the bays of the period and the wheels are structural: the FMUs' v
 
 
 def register(sub) -> None:
-    p = sub.add_parser("build-fmus", help="build the RoughnessStore, TrackDynamics, ContactWear and "
-                       "VehicleCreepage FMUs",
+    p = sub.add_parser("build-fmus", help="build the RoughnessStore, TrackDynamics, ContactWear, "
+                       "VehicleCreepage and WheelsetDynamics FMUs",
                        description="Build the FMUs (pythonfmu) with a fixed grid size, number of wheels and bays "
                        "(structural) and complete their model descriptions (units, initial unknowns, the "
                        "railrough version).",
