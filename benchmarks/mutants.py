@@ -467,7 +467,23 @@ MUTANTS = (
            "force[k_idx] = -np.sign(x_k) * mu * F_w[k_idx] * (1.0 - gamma)", ("tests/unit/test_contact_along.py",)),
     Mutant("the creep slope on a smooth rail is half Carter's", "components/contact/wear.py",
            "return -2.0 * params.contact.friction_coefficient * F * gamma / xi_s",
-           "return -1.0 * params.contact.friction_coefficient * F * gamma / xi_s", ("tests/unit/test_contact_along.py",)),)
+           "return -1.0 * params.contact.friction_coefficient * F * gamma / xi_s", ("tests/unit/test_contact_along.py",)),
+    Mutant("the contact takes the wheelset's gains conjugated", "fmus/contact_wear.py",
+           "self.gain_re + 1j * self.gain_im], axis=1)", "self.gain_re - 1j * self.gain_im], axis=1)",
+           ("tests/unit/test_wheelset_fmu.py",)),
+    Mutant("the contact reports its tangential force with the creepage's sign", "fmus/contact_wear.py",
+           "self.tangential[:] = 0.0 if traction is None else traction",
+           "self.tangential[:] = 0.0 if traction is None else -traction", ("tests/unit/test_wheelset_fmu.py",)),
+    Mutant("the wheelset FMU damps the opposite wheel only when its rail is the same", "fmus/wheelset_dynamics.py",
+           'float(creep_slope(p, load, xi)) if opposite == "smooth" else 0.0)[1:]',
+           'float(creep_slope(p, load, xi)) if opposite == "same" else 0.0)[1:]', ("tests/unit/test_wheelset_fmu.py",)),
+    Mutant("the wheelset FMU takes the wheels' loads in reverse order", "fmus/wheelset_dynamics.py",
+           "for load, xi in zip(self.static_load, self.creepage_long)])",
+           "for load, xi in zip(self.static_load[::-1], self.creepage_long)])", ("tests/unit/test_wheelset_fmu.py",)),
+    Mutant("an optional signal another tool's FMU lacks stays connected", "orchestrator/app/scenario_system.py",
+           "if optional_connection(c) and c.source in slaves and c.output not in slaves[c.source].variables:",
+           "if False and optional_connection(c) and c.source in slaves:",
+           ("tests/integration/test_cosim_general.py::test_the_c_vehicle_drives_the_wear_block_by_block",)),)
 
 
 def _copy(dest: Path) -> None:
