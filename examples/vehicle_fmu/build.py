@@ -1,6 +1,6 @@
 """Build the CVehicle FMU (FMI 2.0 Co-Simulation, C, without FMU state).
 
-    python build.py [--wheels W] [--out DIR] [--cc CC]
+    python build.py [--wheels W] [--grid-points N] [--out DIR] [--cc CC]
 
 compiles ``cvehicle.c`` against the FMI 2.0 headers that fmpy ships into
 ``binaries/linux64/CVehicle.so``, writes ``modelDescription.xml`` and zips both
@@ -65,15 +65,29 @@ OUTPUTS = [
 ]
 
 
-def variables(wheels: int) -> list[dict]:
+#: With a grid (``--grid-points N``): the profile's parameters and its outputs, value reference
+#: ``PROFILE_BASE + (w - 1) N + i`` (cvehicle.c).
+PROFILE_PARAMETERS = [
+    ("schedule.profile_amplitude", 9, 0.0, "tunable", None,
+     "amplitude of each wheel's creepage profile along the passage (creepage_long_variation)"),
+    ("schedule.profile_harmonic", 10, 3.0, "fixed", None,
+     "harmonic of the track's period of the creepage profile; > 0"),
+]
+PROFILE_BASE = 1000000
+PROFILE_RULE = ("schedule.profile_amplitude cos(2 pi schedule.profile_harmonic (i-1)/N + (w-1) pi/2), x_i = "
+                "(i-1) L/N on the track's period L")
+
+
+def variables(wheels: int, grid_points: int = 0) -> list[dict]:
     """Every variable in modelDescription order: ``name, vr, causality, variability, start, unit,
-    description``; outputs also ``equals``: the parameter they equal, None for creepage_long.
+    description``; outputs also ``equals``: the parameters they follow (one name, a tuple, or None for
+    creepage_long).
 
     The independent variable (time = passages) is not declared: the FMI Library (libcosim) logs an
     error for an independent variable without a start value, which FMI 2.0 forbids it to have.
     """
     out = []
-    for name, vr, start, variability, unit, description in PARAMETERS:
+    for name, vr, start, variability, unit, description in PARAMETERS + (PROFILE_PARAMETERS if grid_points else []):
         out.append(dict(name=name, vr=vr, causality="parameter", variability=variability, start=start, unit=unit,
                         description=description))
     for kind, base, unit, description, equals in OUTPUTS:
@@ -83,11 +97,18 @@ def variables(wheels: int) -> list[dict]:
             out.append(dict(name=name, vr=vr, causality="output", variability="discrete", start=None, unit=unit,
                             description=description.format(w=w),
                             equals=equals))
+    for w in range(1, wheels + 1) if grid_points else ():
+        for i in range(1, grid_points + 1):
+            out.append(dict(name=f"creepage_long_variation[{w},{i}]", vr=PROFILE_BASE + (w - 1) * grid_points + i,
+                            causality="output", variability="discrete", start=None, unit=None,
+                            description=f"longitudinal creepage of wheel {w} at x_{i} less creepage_long[{w}]: "
+                                        + PROFILE_RULE,
+                            equals=("schedule.profile_amplitude", "schedule.profile_harmonic")))
     return out
 
 
-def model_description(wheels: int, guid: str) -> bytes:
-    """The ``modelDescription.xml`` of the FMU with ``wheels`` wheels."""
+def model_description(wheels: int, guid: str, grid_points: int = 0) -> bytes:
+    """The ``modelDescription.xml`` of the FMU with ``wheels`` wheels (and a profile on ``grid_points``)."""
     root = ET.Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": MODEL_IDENTIFIER, "guid": guid,
         "description": f"A vehicle of {wheels} wheel(s) over vehicle passages, alternating traction and braking; "
@@ -112,7 +133,7 @@ def model_description(wheels: int, guid: str) -> bytes:
         ET.SubElement(categories, "Category", name=name, description=description)
     ET.SubElement(root, "DefaultExperiment", startTime="0", stopTime="40000", stepSize="1000")
     model_variables = ET.SubElement(root, "ModelVariables")
-    table = variables(wheels)
+    table = variables(wheels, grid_points)
     index = {v["name"]: i for i, v in enumerate(table, start=1)}
     for v in table:
         attrs = {"name": v["name"], "valueReference": str(v["vr"]), "description": v["description"],
@@ -136,7 +157,8 @@ def model_description(wheels: int, guid: str) -> bytes:
             if v["equals"] is None:
                 at_steps = at_init = {}
             else:
-                at_steps, at_init = {"dependencies": ""}, {"dependencies": str(index[v["equals"]])}
+                follows = (v["equals"],) if isinstance(v["equals"], str) else v["equals"]
+                at_steps, at_init = {"dependencies": ""}, {"dependencies": " ".join(str(index[n]) for n in follows)}
             ET.SubElement(outputs, "Unknown", index=str(index[v["name"]]), **at_steps)
             ET.SubElement(initial, "Unknown", index=str(index[v["name"]]), **at_init)
     ET.indent(root)
@@ -163,13 +185,16 @@ def find_compiler(cc: str | None = None) -> str | None:
     return None
 
 
-def build(out: str | Path = ".", wheels: int = 1, cc: str | None = None) -> Path:
-    """Compile and package ``out/CVehicle.fmu`` with ``wheels`` wheels; returns its path.
+def build(out: str | Path = ".", wheels: int = 1, cc: str | None = None, grid_points: int = 0) -> Path:
+    """Compile and package ``out/CVehicle.fmu`` with ``wheels`` wheels (and a creepage profile on
+    ``grid_points`` points of the track's period, 0: none); returns its path.
 
     Compiler warnings are printed to stderr; a failed compilation raises ``SystemExit``.
     """
     if not 1 <= wheels <= MAX_WHEELS:
         raise SystemExit(f"--wheels {wheels}: must be 1..{MAX_WHEELS}")
+    if not 0 <= grid_points <= 100000:
+        raise SystemExit(f"--grid-points {grid_points}: must be 0 (no profile) to 100000")
     if sys.platform != "linux" or platform.machine() not in ("x86_64", "AMD64"):
         raise SystemExit(f"build.py builds binaries/linux64 only; this is {sys.platform} {platform.machine()}")
     compiler = find_compiler(cc)
@@ -177,7 +202,7 @@ def build(out: str | Path = ".", wheels: int = 1, cc: str | None = None) -> Path
         raise SystemExit("no C compiler found (tried --cc, $CC, gcc, cc)")
     source = SOURCE.read_bytes()
     # The guid names this model description together with this source: any change gives a new guid.
-    unsigned = model_description(wheels, guid="")
+    unsigned = model_description(wheels, guid="", grid_points=grid_points)
     guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, "railrough:CVehicle:" + hashlib.sha256(
         unsigned + source).hexdigest())) + "}"
     out = Path(out)
@@ -185,6 +210,7 @@ def build(out: str | Path = ".", wheels: int = 1, cc: str | None = None) -> Path
     with tempfile.TemporaryDirectory(prefix="cvehicle_") as tmp:
         library = Path(tmp) / f"{MODEL_IDENTIFIER}.so"
         command = [compiler, *CFLAGS, f"-I{fmi_headers()}", f"-DCVEHICLE_WHEELS={wheels}",
+                   f"-DCVEHICLE_GRID_POINTS={grid_points}",
                    f'-DCVEHICLE_GUID="{guid}"', str(SOURCE), "-o", str(library), "-lm"]
         done = subprocess.run(command, capture_output=True, text=True)
         sys.stderr.write(done.stdout + done.stderr)
@@ -193,7 +219,7 @@ def build(out: str | Path = ".", wheels: int = 1, cc: str | None = None) -> Path
         target = out / f"{MODEL_IDENTIFIER}.fmu"
         partial = target.with_suffix(".fmu.tmp")
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
-            zf.writestr("modelDescription.xml", model_description(wheels, guid))
+            zf.writestr("modelDescription.xml", model_description(wheels, guid, grid_points))
             zf.write(library, f"binaries/linux64/{MODEL_IDENTIFIER}.so")
         partial.replace(target)
     return target
@@ -203,9 +229,12 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description="Build the CVehicle FMU (FMI 2.0 Co-Simulation, C, no FMU state).")
     p.add_argument("--wheels", type=int, default=1, help="number of wheels W (default 1)")
     p.add_argument("--out", default=".", help="folder for CVehicle.fmu (default: the current folder)")
+    p.add_argument("--grid-points", type=int, default=0,
+                   help="points N of the track's period of a creepage profile creepage_long_variation[w,i] "
+                        "(default 0: none); the scenario's numerics.grid_points times cell.bays")
     p.add_argument("--cc", help="C compiler (default: $CC, else gcc)")
     args = p.parse_args(argv)
-    print(build(args.out, args.wheels, args.cc))
+    print(build(args.out, args.wheels, args.cc, args.grid_points))
     return 0
 
 

@@ -13,8 +13,15 @@
  * braking phase of equal length, and wheel w lags wheel 1 by (w - 1) * lag
  * passages.  The other outputs are the constant parameters.  See README.md.
  *
- * Build settings (-D): CVEHICLE_WHEELS (number of wheels W, default 1) and
- * CVEHICLE_GUID (the guid of the modelDescription.xml written by build.py).
+ * Built with CVEHICLE_GRID_POINTS = N > 0, it also sends a creepage profile along the passage: at the
+ * grid point x_i = (i - 1) L / N of the track's period L,
+ *
+ *     creepage_long_variation[w,i] = amplitude cos(2 pi harmonic (i - 1) / N + (w - 1) pi / 2),
+ *
+ * amplitude and harmonic the parameters schedule.profile_amplitude and schedule.profile_harmonic.
+ *
+ * Build settings (-D): CVEHICLE_WHEELS (number of wheels W, default 1), CVEHICLE_GRID_POINTS (N, default
+ * 0: no profile) and CVEHICLE_GUID (the guid of the modelDescription.xml written by build.py).
  */
 
 #include <math.h>
@@ -35,6 +42,14 @@
 #endif
 
 #define NW CVEHICLE_WHEELS
+#ifndef CVEHICLE_GRID_POINTS
+#define CVEHICLE_GRID_POINTS 0
+#endif
+#if CVEHICLE_GRID_POINTS < 0 || CVEHICLE_GRID_POINTS > 100000
+#error "CVEHICLE_GRID_POINTS must be 0..100000"
+#endif
+#define NG CVEHICLE_GRID_POINTS
+#define PI 3.14159265358979323846
 
 /* A time this close below a phase boundary, in half cycles, counts as on it. */
 #define PHASE_SLACK 1e-9
@@ -44,7 +59,11 @@
 /* ---- variables ----------------------------------------------------------- */
 
 /* Parameters: value reference = index + 1. */
-enum { P_TRACTION, P_BRAKING, P_CYCLE, P_LAG, P_LAT, P_SPIN, P_SPEED, P_LOAD, N_PARAMETERS };
+enum { P_TRACTION, P_BRAKING, P_CYCLE, P_LAG, P_LAT, P_SPIN, P_SPEED, P_LOAD,
+#if NG > 0
+       P_AMPLITUDE, P_HARMONIC,
+#endif
+       N_PARAMETERS };
 
 static const struct {
     const char *name;
@@ -60,6 +79,10 @@ static const struct {
     [P_SPIN] = {"schedule.spin_1_m", 0.0, 1, 0},
     [P_SPEED] = {"schedule.speed_m_s", 40.0, 1, 1},
     [P_LOAD] = {"schedule.static_load_N", 1e5, 1, 1},
+#if NG > 0
+    [P_AMPLITUDE] = {"schedule.profile_amplitude", 0.0, 1, 0},
+    [P_HARMONIC] = {"schedule.profile_harmonic", 3.0, 0, 1},
+#endif
 };
 
 /* Value references of the outputs; the output of wheel w is base + w. */
@@ -68,6 +91,8 @@ static const struct {
 #define VR_SPIN 300
 #define VR_SPEED 400
 #define VR_STATIC_LOAD 500
+/* The profile: creepage_long_variation[w,i] has the value reference VR_PROFILE + (w - 1) N + i. */
+#define VR_PROFILE 1000000
 
 /* ---- the instance --------------------------------------------------------- */
 
@@ -184,6 +209,13 @@ static const char *real_name(fmi2ValueReference vr, char *buffer, size_t size)
 
     if (vr >= 1 && vr <= N_PARAMETERS) return PARAMETER[vr - 1].name;
     if (vr == VR_SPEED) return "speed_m_s";
+#if NG > 0
+    if (vr > VR_PROFILE && vr <= VR_PROFILE + (fmi2ValueReference)NW * NG) {
+        unsigned k = vr - VR_PROFILE - 1;
+        snprintf(buffer, size, "creepage_long_variation[%u,%u]", k / NG + 1, k % NG + 1);
+        return buffer;
+    }
+#endif
     for (i = 0; i < sizeof OUTPUTS / sizeof OUTPUTS[0]; i++) {
         int w = wheel_of(vr, OUTPUTS[i].base);
         if (w) {
@@ -203,6 +235,12 @@ static double real_value(const Instance *s, fmi2ValueReference vr)
     if (wheel_of(vr, VR_CREEPAGE_LAT)) return s->p[P_LAT];
     if (wheel_of(vr, VR_SPIN)) return s->p[P_SPIN];
     if (vr == VR_SPEED) return s->p[P_SPEED];
+#if NG > 0
+    if (vr > VR_PROFILE) {
+        unsigned k = vr - VR_PROFILE - 1;
+        return s->p[P_AMPLITUDE] * cos(2.0 * PI * s->p[P_HARMONIC] * (double)(k % NG) / NG + (double)(k / NG) * PI / 2);
+    }
+#endif
     return s->p[P_LOAD];  /* static_load_N[w] */
 }
 
