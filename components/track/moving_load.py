@@ -68,7 +68,7 @@ from scipy.special import exp1
 
 from .model import TrackModel
 from .quadrature import (GL_ORDER, MAX_PANELS, TAPER, WavenumberRule, cross_reach, harmonic_range, map_panels,
-                         separation_weight)
+                         separation_weight, with_tails)
 
 __all__ = ["build_rule", "separation_blocks", "moving_receptance_matrices", "alpha"]
 
@@ -496,16 +496,7 @@ def _initial_panels(L, harmonics, g0, separations, mirrored):
     edges = np.unique(np.array(edges))
     if mirrored:
         edges = edges[edges >= 0.0]
-    lo, hi, kind = list(edges[:-1]), list(edges[1:]), [0] * (len(edges) - 1)
-    for side in ((1,) if mirrored else (1, -1)):
-        u = 1.0
-        while u > 1e-6:
-            lo.append(u / 4)
-            hi.append(u)
-            kind.append(side)
-            u /= 4
-    tails = np.array([0.0, edges[-1], -edges[0]])  # indexed by kind (-1 -> last)
-    return np.array(lo), np.array(hi), np.array(kind), tails, core
+    return (*with_tails(edges, (1,) if mirrored else (1, -1)), core)
 
 
 def build_rule(

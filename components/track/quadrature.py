@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["GL_ORDER", "MAX_PANELS", "CROSS_HARMONICS", "TAPER", "WavenumberRule", "cross_reach", "taper",
-           "separation_weight", "harmonic_range", "map_panels", "initial_panels", "bisect_panels"]
+           "separation_weight", "harmonic_range", "map_panels", "initial_panels", "with_tails", "bisect_panels"]
 
 #: Gauss-Legendre points per panel.
 GL_ORDER = 8
@@ -139,9 +139,15 @@ def initial_panels(L, harmonics, g0, separations, reach=None, per_harmonic=4):
             x = min(2 * x, reach)
             edges.append(np.sign(g0) * x)
         edges.append(g0)
-    edges = np.unique(np.array(edges))
+    return with_tails(np.unique(np.array(edges)), (1, -1))
+
+
+def with_tails(edges: np.ndarray, sides=(1, -1)):
+    """Panels between the sorted ``edges`` and, beyond each end of ``sides`` (+1: the last, -1: the first),
+    the mapped tail ``g' = +-tail / u`` on ``u`` in (1e-6, 1] in panels of a factor 4: ``lo, hi, kind, tails``
+    (``tails`` indexed by ``kind``)."""
     lo, hi, kind = list(edges[:-1]), list(edges[1:]), [0] * (len(edges) - 1)
-    for side in (1, -1):
+    for side in sides:
         u = 1.0
         while u > 1e-6:
             lo.append(u / 4)

@@ -247,21 +247,14 @@ def compare(out_dir: Path, params, settings: dict[str, Any] | None = None, passa
 def collect(work: Path, params, limits: dict[tuple[float, float], float] | None = None,
             failed: dict[str, str] | None = None) -> dict[str, Any]:
     """The study's quantities from the runs of a sweep folder ``work`` (its ``sweep.json`` and cases' results)."""
-    # xarray/netCDF4, loaded when results are read or written
-    import xarray as xr
-
     plan = json.loads((Path(work) / "sweep.json").read_text())
     values = plan["values"]
     document = tomllib.loads((Path(work) / "grinding_interval.toml").read_text())
     runs = {}
-    for case in plan["cases"]:
+    for case, ds in finished_cases(work):
         c = case["coords"]
         key = (float(c["pad.stiffness_N_m"]), float(c["operation.speed_m_s"]), str(c["run.initial.kind"]))
-        nc = Path(work) / case["name"] / "results.nc"
-        if not nc.is_file():
-            continue
-        with xr.open_dataset(nc) as ds:
-            runs[key] = analyse(ds.load(), limits)
+        runs[key] = analyse(ds, limits)
         runs[key]["failed"] = (failed or {}).get(case["name"])
     pads = tuple(float(v) for v in values["pad.stiffness_N_m"])
     pp = {kp: pinned_pinned_Hz(params.replace(**{"pad.stiffness_N_m": kp})) for kp in pads}
@@ -270,6 +263,19 @@ def collect(work: Path, params, limits: dict[tuple[float, float], float] | None 
             "table1_pad": float(params.pad.stiffness_N_m), "pinned_pinned_Hz": pp, "wall_time_s": float("nan"),
             "workers": 0, "passages": float(document["base"]["run"]["passages"]),
             "block": float(document["base"]["run"]["block"]), "work": Path(work)}
+
+
+def finished_cases(work: Path):
+    """Each case of the sweep folder ``work`` that has results: its entry of ``sweep.json`` and its
+    ``results.nc`` loaded (an xarray Dataset)."""
+    # xarray/netCDF4, loaded when results are read or written
+    import xarray as xr
+
+    for case in json.loads((Path(work) / "sweep.json").read_text())["cases"]:
+        nc = Path(work) / case["name"] / "results.nc"
+        if nc.is_file():
+            with xr.open_dataset(nc) as ds:
+                yield case, ds.load()
 
 
 def _at(run: dict[str, Any], passages: float) -> int | None:

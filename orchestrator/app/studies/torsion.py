@@ -42,7 +42,7 @@ from railrough.components.vehicle.wheelset import Wheelset, wheelset_passage
 from ..paper.output import save_csv
 from ..style import PAGE, pyplot, save_png
 from ..sweep import read_sweep, run_sweep
-from .grinding_interval import analyse
+from .grinding_interval import analyse, finished_cases
 
 DESCRIPTION = ("a driven wheelset's torsion against a rigid wheelset, creepages 0.1-1 % at 30-80 m/s: the "
                "fastest-growing wavelength and frequency, the creepage fluctuation")
@@ -110,23 +110,14 @@ def compare(out_dir: Path, params, settings: dict[str, Any] | None = None, passa
 
 def collect(work: Path, params) -> dict[str, Any]:
     """The study's quantities from the runs of a sweep folder ``work``."""
-    # xarray/netCDF4, loaded when results are read or written
-    import xarray as xr
-
     plan = json.loads((Path(work) / "sweep.json").read_text())
     document = tomllib.loads((Path(work) / "torsion.toml").read_text())
     runs = {}
-    for case in plan["cases"]:
+    for case, ds in finished_cases(work):
         c = case["coords"]
         key = (float(c["contact.creepage_long"]), float(c["operation.speed_m_s"]), str(c["wheelset.model"]))
-        nc = Path(work) / case["name"] / "results.nc"
-        if not nc.is_file():
-            continue
-        with xr.open_dataset(nc) as ds:
-            ds = ds.load()
-            runs[key] = analyse(ds)
-            runs[key]["profile"] = ds["roughness"].values[-1]
-        run = runs[key]
+        run = runs[key] = analyse(ds)
+        run["profile"] = ds["roughness"].values[-1]
         run["fluctuation"] = (fluctuation(params, run["profile"], key[0], key[1], run["fastest_wavelength_m"])
                               if key[2] == "torsion" and np.isfinite(run["fastest_wavelength_m"]) else 0.0)
     values = plan["values"]
