@@ -12,7 +12,7 @@ baseline measured in this run:
 1. the time to build the moving-load matrices
    (railrough.components.track.moving_load: rule over g' >= 0 with the Bloch-wave
    poles of W subtracted, one panel tree shared by the wheel separations);
-   baseline: the first method (railrough.components.track.moving_load_reference:
+   baseline: the first method (tests/reference/moving_load_reference.py:
    one adaptive rule over the whole line, no pole subtraction); best of
    --repeat runs of each, alternating; the nodes of both rules and the
    largest difference of the matrices relative to their largest entry;

@@ -55,7 +55,7 @@ Quadrature (the integrals are those above; only their evaluation is chosen):
   harmonics; one complex-symmetric rank update per separation.
 
 The first method (one rule over the line, no pole subtraction) is kept in
-:mod:`.moving_load_reference` for comparison.
+``tests/reference/moving_load_reference.py`` to check this one.
 """
 
 from __future__ import annotations
