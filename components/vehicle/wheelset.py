@@ -219,16 +219,18 @@ class LoopResult:
 
 
 def closed_loop(tangential_force: Callable[[np.ndarray], np.ndarray], gain: np.ndarray, creepage,
-                points: int, tol: float = 1e-9, max_iterations: int = 30, slope_step: float = 1e-6) -> LoopResult:
+                points: int, tol: float = 1e-9, max_iterations: int = 40, slope_step: float = 1e-6) -> LoopResult:
     """Solve ``delta xi = G [F(xi_0 + delta xi)]`` along the passage to ``tol`` (absolute creepage).
 
     ``tangential_force(xi)`` is the contact's force of wheel 1 at each of the ``points`` grid points for the
     creepage ``xi`` (N,) there; ``creepage`` is ``xi_0``, one value or one per grid point (a creepage the
-    vehicle varies along the passage, to which the wheelset's response adds).  Chord-Newton steps: the
-    Jacobian ``I - G k(x)`` of the residual ``r = delta xi - G F`` with the creep slope ``k(x) = dF/dxi`` of each position at the operating point (a
-    finite difference of ``slope_step``); each step's linear system is solved without the contact, by
-    iterations preconditioned with the mean slope (diagonal per harmonic, ``1 - G_n mean(k)``), which
-    converge as fast as the slope's variation along the passage is small against its mean.
+    vehicle varies along the passage, to which the wheelset's response adds).  Newton steps on the residual
+    ``r = delta xi - G F`` with the Jacobian ``I - G k(x)``, ``k(x) = dF/dxi`` of each position (a finite
+    difference of ``slope_step``), taken at the operating point and taken again where a step has not
+    shrunk the change by a factor of 3 (a slope that changes along the way: a patch that saturates at some
+    positions); a step that makes the change grow is halved.  Each step's linear system is solved without
+    the contact, by iterations preconditioned with the mean slope (diagonal per harmonic,
+    ``1 - G_n mean(k)``).
     """
     N = int(points)
     if N // 2 + 1 != gain.size:
@@ -236,24 +238,33 @@ def closed_loop(tangential_force: Callable[[np.ndarray], np.ndarray], gain: np.n
     base = np.array(np.broadcast_to(np.asarray(creepage, dtype=float), (N,)))
     if not np.all(np.isfinite(base)):
         raise WheelsetError([f"creepage: {base[~np.isfinite(base)][0]!r} is not finite"])
-    creepage = base
     F = np.asarray(tangential_force(base), dtype=float)
     if not np.any(gain):
         return LoopResult(base, F, 1, 0.0)
-    step = slope_step * (1.0 if base.mean() >= 0.0 else -1.0)
-    k = (np.asarray(tangential_force(base + step), dtype=float) - F) / step
-    mean = float(k.mean())
-    precondition = 1.0 - gain * mean
+    sign = 1.0 if base.mean() >= 0.0 else -1.0
+
+    def slopes(at, force):
+        return (np.asarray(tangential_force(at + sign * slope_step), dtype=float) - force) / (sign * slope_step)
+
+    k = slopes(base, F)
+    evaluations = 2
     dxi = np.zeros(N)
-    change = math.inf
-    for evaluations in range(3, max_iterations + 3):
-        residual = dxi - creepage_fluctuation(gain, F)
-        update = _chord_step(gain, k - mean, precondition, residual)
-        dxi = dxi - update
+    change, previous = math.inf, math.inf
+    for _ in range(max_iterations):
+        mean = float(k.mean())
+        update = _chord_step(gain, k - mean, 1.0 - gain * mean, dxi - creepage_fluctuation(gain, F))
         change = float(np.max(np.abs(update)))
-        F = np.asarray(tangential_force(creepage + dxi), dtype=float)
+        if change > previous:
+            update, change = 0.5 * update, 0.5 * change
+        dxi = dxi - update
+        F = np.asarray(tangential_force(base + dxi), dtype=float)
+        evaluations += 1
         if change <= tol:
-            return LoopResult(creepage + dxi, F, evaluations, change)
+            return LoopResult(base + dxi, F, evaluations, change)
+        if change > previous / 3.0:
+            k = slopes(base + dxi, F)
+            evaluations += 1
+        previous = change
     raise WheelsetError([f"the creepage and force loop did not converge to {tol:g} in {max_iterations} "
                          f"steps (last change {change:.3g}): the wheelset is near an unstable point (the creep "
                          "slope changes sign along the passage, or the loop's gain exceeds one)"])
