@@ -483,7 +483,9 @@ MUTANTS = (
     Mutant("an optional signal another tool's FMU lacks stays connected", "orchestrator/app/scenario_system.py",
            "if optional_connection(c) and c.source in slaves and c.output not in slaves[c.source].variables:",
            "if False and optional_connection(c) and c.source in slaves:",
-           ("tests/integration/test_cosim_general.py::test_the_c_vehicle_drives_the_wear_block_by_block",)),)
+           ("tests/integration/test_cosim_general.py::test_the_c_vehicle_drives_the_wear_block_by_block",)),
+    Mutant("the wheelset loop keeps the creep slopes of the operating point", "components/vehicle/wheelset.py",
+           "        if change > previous / 3.0:", "        if False:", ("tests/unit/test_wheelset.py",)),)
 
 
 def _copy(dest: Path) -> None:

@@ -228,3 +228,24 @@ def test_a_real_wheelset_moves_the_creepage_along_the_passage():
     gain = creepage_gain(Wheelset(), params.operation.speed_m_s, L, N, "same")
     np.testing.assert_allclose(res.creepage[0] - 0.003, creepage_fluctuation(gain, res.traction[0]), rtol=0,
                                atol=1e-8 * 0.003)
+
+
+def test_the_loop_converges_where_the_patch_saturates_at_some_positions():
+    """0.4 % of creepage on a normal force swinging from 12 to 108 kN once along the passage, a driven wheelset
+    at 30 m/s: where the patch slides (Carter's saturation creepage below the creepage) the force stops
+    answering the creepage and its slope jumps to 0.  With the slopes of the operating point alone the loop
+    does not close in 40 steps; taken again where a step stalls, it closes, and its creepage satisfies the
+    loop's equation."""
+    V, L, N, xi0 = 30.0, 0.6, 96, 0.004
+    x = np.arange(N) * L / N
+    normal = 6e4 * (1 + 0.8 * np.sin(2 * np.pi * x / L))
+    law = _carter_law()(lambda x: 6e4 * (1 + 0.8 * np.sin(2 * np.pi * x / L)))
+    xs = 0.3 * np.sqrt(4 * (normal / 0.01) * 0.46 / (np.pi * 1.15e11)) / 0.46  # Carter: mu a / R
+    assert 0.1 < (xi0 >= xs).mean() < 0.6  # some positions slide, others do not
+    driven = Wheelset(radius_m=0.46, wheel_inertia_kg_m2=110.0, axle_stiffness_N_m_rad=5.5e6,
+                      axle_damping_ratio=0.02, drive_inertia_kg_m2=338.0, drive_stiffness_N_m_rad=2e6,
+                      drive_damping_ratio=0.05)
+    G = creepage_gain(driven, V, L, N, "smooth", opposite_slope=-2e6)
+    loop = closed_loop(lambda xi: law(x, xi), G, xi0, N)
+    np.testing.assert_allclose(loop.creepage - xi0, creepage_fluctuation(G, loop.force), rtol=0, atol=1e-8)
+    assert loop.iterations <= 30
