@@ -455,7 +455,7 @@ MUTANTS = (
            "components/vehicle/wheelset.py", "return np.fft.irfft(gain * np.fft.rfft(F), n=F.size)",
            "return np.fft.irfft(np.conj(gain) * np.fft.rfft(F), n=F.size)", ("tests/unit/test_wheelset.py",)),
     Mutant("the loop's preconditioner has the creep slope's sign reversed", "components/vehicle/wheelset.py",
-           "precondition = 1.0 - gain * mean", "precondition = 1.0 + gain * mean", ("tests/unit/test_wheelset.py",)),
+           "k - mean, 1.0 - gain * mean,", "k - mean, 1.0 + gain * mean,", ("tests/unit/test_wheelset.py",)),
     Mutant("a position takes its neighbour's creepage along the passage", "components/contact/wear.py",
            "    return xi[k_idx] if np.ndim(xi) else xi", "    return xi[(k_idx + 1) % xi.size] if np.ndim(xi) else xi",
            ("tests/unit/test_contact_along.py",)),
