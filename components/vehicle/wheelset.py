@@ -37,6 +37,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from scipy.sparse.linalg import LinearOperator, gmres
 
 from ...errors import RailroughError
 from ..contact.wear import ALONG_MODELS, creep_slope, passage_contact
@@ -44,6 +45,9 @@ from ..contact.wear import ALONG_MODELS, creep_slope, passage_contact
 __all__ = ["Wheelset", "WheelsetError", "OPPOSITE", "creepage_gain", "creepage_fluctuation", "closed_loop",
            "LoopResult", "WheelsetPassage", "loop_passage", "wheelset_passage"]
 
+#: The loop's last change that still closes it when its steps stall, as a part of the largest creepage
+#: (:func:`closed_loop`): the wear per passage then errs by about twice that part.
+STALL = 1e-3
 #: What the opposite rail is: the same as the modelled one, or smooth (:func:`creepage_gain`).
 OPPOSITE = ("smooth", "same")
 
@@ -229,8 +233,10 @@ def closed_loop(tangential_force: Callable[[np.ndarray], np.ndarray], gain: np.n
     difference of ``slope_step``), taken at the operating point and taken again where a step has not
     shrunk the change by a factor of 3 (a slope that changes along the way: a patch that saturates at some
     positions); a step that makes the change grow is halved.  Each step's linear system is solved without
-    the contact, by iterations preconditioned with the mean slope (diagonal per harmonic,
-    ``1 - G_n mean(k)``).
+    the contact, by GMRES preconditioned with the mean slope (diagonal per harmonic, ``1 - G_n mean(k)``).
+    Where the steps stall (a force that is not smooth in the creepage: patches in pieces past a loss of
+    contact) the loop is taken as closed when its last change is at most :data:`STALL` of the largest
+    creepage (``LoopResult.change`` says how far).
     """
     N = int(points)
     if N // 2 + 1 != gain.size:
@@ -251,8 +257,7 @@ def closed_loop(tangential_force: Callable[[np.ndarray], np.ndarray], gain: np.n
     dxi = np.zeros(N)
     change, previous = math.inf, math.inf
     for _ in range(max_iterations):
-        mean = float(k.mean())
-        update = _chord_step(gain, k - mean, 1.0 - gain * mean, dxi - creepage_fluctuation(gain, F))
+        update = _chord_step(gain, k, dxi - creepage_fluctuation(gain, F))
         change = float(np.max(np.abs(update)))
         if change > previous:
             update, change = 0.5 * update, 0.5 * change
@@ -265,24 +270,37 @@ def closed_loop(tangential_force: Callable[[np.ndarray], np.ndarray], gain: np.n
             k = slopes(base + dxi, F)
             evaluations += 1
         previous = change
+    if change <= STALL * float(np.max(np.abs(base))):
+        # a force that is not smooth in the creepage (patches in pieces past a loss of contact): the steps
+        # stop at its noise; taken as it is when that is a small part of the creepage (the change is reported)
+        return LoopResult(base + dxi, F, evaluations, change)
     raise WheelsetError([f"the creepage and force loop did not converge to {tol:g} in {max_iterations} "
                          f"steps (last change {change:.3g}): the wheelset is near an unstable point (the creep "
                          "slope changes sign along the passage, or the loop's gain exceeds one)"])
 
 
-def _chord_step(gain: np.ndarray, variation: np.ndarray, precondition: np.ndarray, residual: np.ndarray,
-                tol: float = 1e-12, most: int = 200) -> np.ndarray:
-    """``s`` of ``s - G (k s) = r``, ``k = mean + variation`` (N,): ``s = P^-1 (r + G (variation s))``."""
+def _chord_step(gain: np.ndarray, slopes: np.ndarray, residual: np.ndarray, tol: float = 1e-12) -> np.ndarray:
+    """``s`` of ``s - G (k s) = r`` (``k`` the creep slopes, (N,)), by GMRES preconditioned with the mean
+    slope's ``P = 1 - G mean(k)`` (diagonal per harmonic).  The operator is invertible for any creep slopes
+    ``k <= 0`` of a passive wheelset (``Re G >= 0``), also where they vary along the passage far more than
+    their mean (a patch that slides at some positions): a fixed-point iteration on ``P`` would diverge there."""
     N = residual.size
-    r = np.fft.rfft(residual)
-    s = np.fft.irfft(r / precondition, n=N)
-    for _ in range(most):
-        new = np.fft.irfft((r + gain * np.fft.rfft(variation * s)) / precondition, n=N)
-        done = np.max(np.abs(new - s)) <= tol * max(np.max(np.abs(new)), 1e-300)
-        s = new
-        if done:
-            break
-    return s
+    precondition = 1.0 - gain * float(slopes.mean())
+
+    def solve_p(v):
+        return np.fft.irfft(np.fft.rfft(v) / precondition, n=N)
+
+    def apply(s):  # (I - G k) P^-1 s
+        x = solve_p(s)
+        return x - np.fft.irfft(gain * np.fft.rfft(slopes * x), n=N)
+
+    operator = LinearOperator((N, N), matvec=apply, dtype=float)
+    scale = max(float(np.max(np.abs(residual))), 1e-300)
+    y, info = gmres(operator, residual / scale, rtol=tol, atol=0.0, restart=min(N, 60), maxiter=20)
+    if info != 0:
+        raise WheelsetError([f"the loop's linear system did not converge (GMRES: {info}): the wheelset is near an "
+                             "unstable point"])
+    return solve_p(y) * scale
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from ... import __version__, components, errors
 __all__ = ["package_files", "package_name", "boot_module", "REQUIREMENTS"]
 
 #: What the embedded code needs of the Python that loads the FMU (pip requirement strings).
-REQUIREMENTS = ("numpy>=1.26", "scipy>=1.11")
+REQUIREMENTS = ("numpy>=1.26", "scipy>=1.12")
 
 _DATA = {".py", ".toml", ".csv"}
 

@@ -320,4 +320,4 @@ def test_in_that_python_an_fmu_without_scipy_names_it(bare_python, fmus, tmp_pat
                           text=True, env=H.clean_env(), cwd=tmp_path, timeout=120)
     assert proc.returncode != 0
     said = proc.stdout + proc.stderr
-    assert "the ContactWear FMU needs the Python package scipy>=1.11 in the Python that loads it" in said, said
+    assert "the ContactWear FMU needs the Python package scipy>=1.12 in the Python that loads it" in said, said

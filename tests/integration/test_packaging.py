@@ -64,7 +64,7 @@ def test_fmus_record_the_version_and_carry_their_code(fmu_dir):
     assert build["version"] == railrough.__version__ and build["package"] == "railrough.fmus.track_dynamics"
     md = read_model_description(str(fmu))
     assert md.version == railrough.__version__ and md.defaultExperiment.stopTime == "10000.0"
-    assert "numpy>=1.26, scipy>=1.11" in md.description and f"railrough {railrough.__version__} code" in md.description
+    assert "numpy>=1.26, scipy>=1.12" in md.description and f"railrough {railrough.__version__} code" in md.description
     with zipfile.ZipFile(fmu) as zf:
         names = zf.namelist()
         runtime = json.loads(zf.read("resources/runtime.json"))
@@ -74,7 +74,7 @@ def test_fmus_record_the_version_and_carry_their_code(fmu_dir):
         assert f"resources/{package}/_vendor/pythonfmu/fmi2slave.py" in names
         assert f"resources/{package}/components/data/kalker_coefficients.csv" in names
     assert carried == (ROOT / "components" / "track" / "model.py").read_bytes()
-    assert runtime["requires"] == ["numpy>=1.26", "scipy>=1.11"] and runtime["guid"] == md.guid
+    assert runtime["requires"] == ["numpy>=1.26", "scipy>=1.12"] and runtime["guid"] == md.guid
     assert [n for n in names if n.startswith("binaries/")] == ["binaries/linux64/TrackDynamics.so"]
     assert not any("pythonfmu-export" in n for n in names)
 
@@ -186,5 +186,5 @@ def test_an_fmu_without_a_package_it_needs_names_it(fmu_dir):
                           timeout=120)
     assert "FAILED" in proc.stdout, proc.stdout + proc.stderr
     logged = proc.stdout[proc.stdout.index("LOGGED"):]
-    assert "the TrackDynamics FMU needs the Python package scipy>=1.11 in the Python that loads it" in logged
+    assert "the TrackDynamics FMU needs the Python package scipy>=1.12 in the Python that loads it" in logged
     assert sys.executable in logged and "No module named 'scipy" in logged

@@ -249,3 +249,39 @@ def test_the_loop_converges_where_the_patch_saturates_at_some_positions():
     loop = closed_loop(lambda xi: law(x, xi), G, xi0, N)
     np.testing.assert_allclose(loop.creepage - xi0, creepage_fluctuation(G, loop.force), rtol=0, atol=1e-8)
     assert loop.iterations <= 30
+
+
+def test_the_loop_s_linear_step_is_the_dense_solution_where_the_slope_varies_far_more_than_its_mean():
+    """s - G (k s) = r with k 0 at nine positions in ten (sliding) and -3e8 N at the others: the step equals the
+    dense matrix solution (numpy), where a fixed-point iteration on the mean slope diverges."""
+    from railrough.components.vehicle.wheelset import _chord_step
+
+    N = 64
+    G = creepage_gain(WS, 40.0, 0.6, N, "same")
+    k = np.where(np.arange(N) % 10 == 0, -3e8, 0.0)
+    r = np.random.default_rng(5).normal(size=N) * 1e-4
+    conv = np.array([np.fft.irfft(G * np.fft.rfft(np.eye(N)[j]), n=N) for j in range(N)]).T  # the matrix of G*
+    dense = np.linalg.solve(np.eye(N) - conv * k[None, :], r)
+    s = _chord_step(G, k, r)
+    np.testing.assert_allclose(s, dense, rtol=1e-8, atol=1e-12 * np.abs(dense).max())
+    # the fixed point s <- P^-1 (r + G ((k - mean) s)) grows without bound here
+    P = 1.0 - G * k.mean()
+    f = np.fft.irfft(np.fft.rfft(r) / P, n=N)
+    for _ in range(50):
+        f = np.fft.irfft((np.fft.rfft(r) + G * np.fft.rfft((k - k.mean()) * f)) / P, n=N)
+    assert np.max(np.abs(f)) > 1e3 * np.max(np.abs(dense))
+
+
+def test_a_force_that_is_not_smooth_in_the_creepage_stops_the_loop_at_its_noise():
+    """A force with steps of 0.5 N in the creepage (as the panels' counts of stick and slip): the Newton steps
+    stall at its noise, and the loop is taken as closed there, with the change it reached."""
+    from railrough.components.vehicle import wheelset as W
+
+    V, L, N, xi0 = 40.0, 0.6, 64, 0.003
+    x = np.arange(N) * L / N
+    law = _carter_law()(lambda x: 8e4 * (1 + 0.3 * np.sin(2 * np.pi * 3 * x / L)))
+    G = creepage_gain(WS, V, L, N, "same")
+    loop = closed_loop(lambda xi: law(x, xi) + 0.5 * (np.floor(xi * 1e7) % 2), G, xi0, N, max_iterations=15)
+    assert 1e-9 < loop.change <= W.STALL * xi0
+    smooth = closed_loop(lambda xi: law(x, xi), G, xi0, N)
+    assert np.max(np.abs(loop.creepage - smooth.creepage)) < 10 * W.STALL * xi0
