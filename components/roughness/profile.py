@@ -14,13 +14,7 @@ Growth
 
 References
 ----------
-X. Sheng, D.J. Thompson, C.J.C. Jones, G. Xie, S.D. Iwnicki, P. Allen,
-S.S. Hsu, "Simulations of roughness initiation and growth on railway rails",
-J. Sound Vib. 293 (2006) 819-829.
-EN 15610:2009, Railway applications - Noise emission - Rail roughness
-measurement related to rolling noise generation.
-ISO 3095:2013, Acoustics - Railway applications - Measurement of noise emitted
-by railbound vehicles (Fig. 2, limit spectrum of rail roughness).
+Sheng et al. (2006), EN 15610 and ISO 3095: :mod:`.bands`.
 """
 
 from __future__ import annotations
