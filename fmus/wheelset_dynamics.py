@@ -14,8 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..components.contact.wear import creep_slope
-from ..components.vehicle.wheelset import Wheelset, creepage_gain
+from ..components.vehicle.wheelset import Wheelset, wheel_gains
 from ._scenario import ScenarioSlave
 
 __all__ = ["WheelsetDynamics"]
@@ -56,11 +55,8 @@ class WheelsetDynamics(ScenarioSlave):
         if gains is None:
             if len(self._gains) >= GAINS_HELD:
                 self._gains.pop(next(iter(self._gains)))
-            p, N = self.params, self.GRID_POINTS
-            opposite = p.wheelset.opposite_rail
-            gains = self._gains[key] = np.array([
-                creepage_gain(self.wheelset, speed, p.period_m, N, opposite,
-                              float(creep_slope(p, load, xi)) if opposite == "smooth" else 0.0)[1:]
-                for load, xi in zip(self.static_load, self.creepage_long)])
+            gains = self._gains[key] = wheel_gains(self.params, self.wheelset, self.params.wheelset.opposite_rail,
+                                                   speed, self.static_load, self.creepage_long,
+                                                   self.GRID_POINTS)[:, 1:]
         self.gain_re[:] = gains.real
         self.gain_im[:] = gains.imag

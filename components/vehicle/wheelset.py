@@ -43,7 +43,7 @@ from ...errors import RailroughError
 from ..contact.wear import ALONG_MODELS, creep_slope, passage_contact
 
 __all__ = ["Wheelset", "WheelsetError", "OPPOSITE", "creepage_gain", "creepage_fluctuation", "closed_loop",
-           "LoopResult", "WheelsetPassage", "loop_passage", "wheelset_passage"]
+           "LoopResult", "WheelsetPassage", "loop_passage", "wheelset_passage", "wheel_gains"]
 
 #: The loop's last change that still closes it when its steps stall, as a part of the largest creepage
 #: (:func:`closed_loop`): the wear per passage then errs by about twice that part.
@@ -381,7 +381,14 @@ def wheelset_passage(params, force, roughness, creepage_long, creepage_lat, spin
     loads = np.broadcast_to(np.asarray(params.wheel.static_load_N if static_load is None else static_load,
                                        dtype=float), (W,))
     xi0 = np.broadcast_to(np.asarray(creepage_long, dtype=float), (W,))
-    gains = np.array([creepage_gain(wheelset, V, params.period_m, N, opposite,
-                                    float(creep_slope(params, loads[w], xi0[w])) if opposite == "smooth" else 0.0)
-                      for w in range(W)])
+    gains = wheel_gains(params, wheelset, opposite, V, loads, xi0, N)
     return loop_passage(params, F, roughness, xi0, creepage_lat, spin, gains, model, V, loads, tol)
+
+
+def wheel_gains(params, wheelset: Wheelset, opposite: str, speed: float, loads, creepages, points: int) -> np.ndarray:
+    """Each wheel's gains ``G_n`` (W, points // 2 + 1) for its static load and mean creepage
+    (:func:`creepage_gain`; on a smooth opposite rail the other wheel's damper from Carter's creep slope,
+    :func:`~railrough.components.contact.wear.creep_slope`)."""
+    return np.array([creepage_gain(wheelset, speed, params.period_m, points, opposite,
+                                   float(creep_slope(params, load, xi)) if opposite == "smooth" else 0.0)
+                     for load, xi in zip(loads, creepages)])

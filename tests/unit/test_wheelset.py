@@ -285,3 +285,25 @@ def test_a_force_that_is_not_smooth_in_the_creepage_stops_the_loop_at_its_noise(
     assert 1e-9 < loop.change <= W.STALL * xi0
     smooth = closed_loop(lambda xi: law(x, xi), G, xi0, N)
     assert np.max(np.abs(loop.creepage - smooth.creepage)) < 10 * W.STALL * xi0
+
+
+def test_each_wheel_s_gains_are_those_of_its_own_load_and_creepage():
+    """Two wheels of unequal loads and creepages, the opposite rail smooth: each row of wheel_gains is the
+    mobility with the other wheel damped by Carter's creep slope at that wheel's own load and creepage."""
+    from railrough.components.config.scenario import load_parameters
+    from railrough.components.contact.wear import creep_slope
+    from railrough.components.vehicle.wheelset import wheel_gains
+
+    params = load_parameters()
+    V, N, loads, xi = 37.0, 96, np.array([7.1e4, 1.24e5]), np.array([0.0017, -0.0026])
+    G = wheel_gains(params, WS, "smooth", V, loads, xi, N)
+    assert G.shape == (2, N // 2 + 1) and np.all(G[:, 0] == 0)
+    n = 5
+    omega = 2 * math.pi * n * V / params.period_m
+    for w in range(2):
+        damper = WS.radius_m**2 * abs(float(creep_slope(params, loads[w], xi[w]))) / V
+        Y = WS.mobility(np.array([omega]), (0.0, damper))[0]
+        assert G[w, n] == pytest.approx(WS.radius_m**2 / V * Y[0, 0], rel=1e-12)
+    assert abs(G[0, n] - G[1, n]) > 1e-9 * abs(G[0, n])  # the wheels' own (beyond round-off), not one for both
+    same = wheel_gains(params, WS, "same", V, loads, xi, N)
+    np.testing.assert_array_equal(same[0], same[1])  # no damper: the same wheelset's gains for both
