@@ -286,8 +286,13 @@ def _at(run: dict[str, Any], passages: float) -> int | None:
 def fixed_what(result: dict[str, Any], pad: float, initial: str) -> tuple[float, float] | None:
     """The spread (largest over smallest) of the fastest-growing frequency and of its wavelength
     over the speeds at which the growth is unstable, for one pad and initial rail (None: fewer than two)."""
-    rows = [result["runs"][(pad, v, initial)] for v in result["speeds"]
-            if (pad, v, initial) in result["runs"] and result["runs"][(pad, v, initial)]["unstable"]]
+    return spread([result["runs"][(pad, v, initial)] for v in result["speeds"]
+                   if (pad, v, initial) in result["runs"] and result["runs"][(pad, v, initial)]["unstable"]])
+
+
+def spread(rows) -> tuple[float, float] | None:
+    """Largest over smallest fastest-growing frequency and wavelength of the runs ``rows`` (None: fewer than
+    two with both)."""
     f = np.array([r["fastest_frequency_Hz"] for r in rows])
     lam = np.array([r["fastest_wavelength_m"] for r in rows])
     ok = np.isfinite(f) & np.isfinite(lam)

@@ -42,7 +42,7 @@ from railrough.components.vehicle.wheelset import Wheelset, wheelset_passage
 from ..paper.output import save_csv
 from ..style import PAGE, pyplot, save_png
 from ..sweep import read_sweep, run_sweep
-from .grinding_interval import analyse, finished_cases
+from .grinding_interval import analyse, finished_cases, spread
 
 DESCRIPTION = ("a driven wheelset's torsion against a rigid wheelset, creepages 0.1-1 % at 30-80 m/s: the "
                "fastest-growing wavelength and frequency, the creepage fluctuation")
@@ -80,11 +80,13 @@ def modes_Hz(params) -> list[float]:
     return sorted(float(np.sqrt(v) / (2 * np.pi)) for v in w2 if v > 1e-6 * max(w2.max(), 1.0))
 
 
-def fluctuation(params, roughness: np.ndarray, creepage: float, speed: float, wavelength: float) -> float:
+def fluctuation(params, roughness: np.ndarray, creepage: float, speed: float, wavelength: float,
+                track: WheelTrackInteraction | None = None) -> float:
     """The driven wheelset's creepage fluctuation at ``wavelength`` on the profile ``roughness``: the harmonic's
-    amplitude over the mean creepage (the loop solved under the track's forces for that profile)."""
+    amplitude over the mean creepage (the loop solved under the track's forces for that profile; ``track``:
+    the interaction at ``speed``, built here if not given)."""
     p = params.replace(**{**DRIVE, "operation.speed_m_s": speed, "contact.creepage_long": creepage})
-    force = np.maximum(WheelTrackInteraction(p).solve(roughness).force, 0.0)
+    force = np.maximum((track or WheelTrackInteraction(p)).solve(roughness).force, 0.0)
     res = wheelset_passage(p, force, roughness, [creepage], [0.0], [0.0], Wheelset.of(p), "smooth")
     n = int(round(p.period_m / wavelength))
     spectrum = np.fft.rfft(res.creepage[0]) / res.creepage.shape[1]
@@ -112,14 +114,19 @@ def collect(work: Path, params) -> dict[str, Any]:
     """The study's quantities from the runs of a sweep folder ``work``."""
     plan = json.loads((Path(work) / "sweep.json").read_text())
     document = tomllib.loads((Path(work) / "torsion.toml").read_text())
-    runs = {}
+    runs, tracks = {}, {}  # the track's interaction, built once per speed
     for case, ds in finished_cases(work):
         c = case["coords"]
         key = (float(c["contact.creepage_long"]), float(c["operation.speed_m_s"]), str(c["wheelset.model"]))
         run = runs[key] = analyse(ds)
         run["profile"] = ds["roughness"].values[-1]
-        run["fluctuation"] = (fluctuation(params, run["profile"], key[0], key[1], run["fastest_wavelength_m"])
-                              if key[2] == "torsion" and np.isfinite(run["fastest_wavelength_m"]) else 0.0)
+        if key[2] == "torsion" and np.isfinite(run["fastest_wavelength_m"]):
+            if key[1] not in tracks:
+                tracks[key[1]] = WheelTrackInteraction(params.replace(**{"operation.speed_m_s": key[1]}))
+            run["fluctuation"] = fluctuation(params, run["profile"], key[0], key[1], run["fastest_wavelength_m"],
+                                             tracks[key[1]])
+        else:
+            run["fluctuation"] = 0.0
     values = plan["values"]
     return {"creepages": tuple(float(v) for v in values["contact.creepage_long"]),
             "speeds": tuple(float(v) for v in values["operation.speed_m_s"]), "runs": runs,
@@ -130,13 +137,8 @@ def collect(work: Path, params) -> dict[str, Any]:
 
 def spreads(result: dict[str, Any], creepage: float, model: str) -> tuple[float, float] | None:
     """Largest over smallest fastest-growing frequency and wavelength over the speeds (None: fewer than two)."""
-    rows = [result["runs"][(creepage, v, model)] for v in result["speeds"] if (creepage, v, model) in result["runs"]]
-    f = np.array([r["fastest_frequency_Hz"] for r in rows])
-    lam = np.array([r["fastest_wavelength_m"] for r in rows])
-    ok = np.isfinite(f) & np.isfinite(lam)
-    if ok.sum() < 2:
-        return None
-    return float(f[ok].max() / f[ok].min()), float(lam[ok].max() / lam[ok].min())
+    return spread([result["runs"][(creepage, v, model)] for v in result["speeds"]
+                   if (creepage, v, model) in result["runs"]])
 
 
 def answer(result: dict[str, Any]) -> list[str]:
