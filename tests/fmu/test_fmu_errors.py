@@ -26,6 +26,9 @@ PROBES = [
      "(0, 5e5]"),
     ("VehicleCreepage", {"traffic.interpolation": "cubic"}, "fmi2SetString",
      "VehicleCreepage: ValueError: parameter traffic.interpolation = 'cubic': must be one of previous, linear"),
+    ("WheelsetDynamics", {"wheelset.axle_stiffness_N_m_rad": 1.0}, "fmi2SetReal",
+     "WheelsetDynamics: ValueError: parameter wheelset.axle_stiffness_N_m_rad = 1.0: outside the allowed range "
+     "[10000, 1e10]"),
 ]
 
 

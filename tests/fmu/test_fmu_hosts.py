@@ -54,13 +54,17 @@ def _default_experiment_means_this(name: str, out: dict[str, np.ndarray]) -> Non
         assert last["passages"] == STEP and last["rms"] == 0.0
     elif name == "ContactWear":  # unconnected: each wheel presses with its static load on a smooth rail
         assert 1e-10 < last["wear_mean"] == pytest.approx(last["wear_max"], rel=1e-9)
+    elif name == "WheelsetDynamics":  # the default wheelset is rigid: no gain
+        gains = [v for k, v in last.items() if k.startswith("creepage_gain_")]
+        assert len(gains) == N and not any(gains)
 
 
-@pytest.mark.parametrize("name", H.FMU_NAMES)
-def test_fmpy_simulate_exits_0_run_after_run(fmus, name, tmp_path):
+@pytest.mark.parametrize("name", H.FMU_NAMES + ("WheelsetDynamics",))
+def test_fmpy_simulate_exits_0_run_after_run(fmus, fmu_dir, name, tmp_path):
+    fmu = fmus[name] if name in fmus else H.Fmu.read(fmu_dir / f"{name}.fmu")
     codes = []
     for k in range(3):
-        proc = H.fmpy_simulate(sys.executable, fmus[name], tmp_path / f"{k}.csv", timeout=120, cwd=tmp_path)
+        proc = H.fmpy_simulate(sys.executable, fmu, tmp_path / f"{k}.csv", timeout=120, cwd=tmp_path)
         codes.append(proc.returncode)
         assert proc.returncode == 0, f"run {k + 1}: {H.exit_text(proc.returncode)}\n{proc.stderr[-2000:]}"
     assert codes == [0, 0, 0]

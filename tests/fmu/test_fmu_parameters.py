@@ -15,6 +15,7 @@ PER_BLOCK = {s.declaration for s in signals.vehicle_signals()}
 @pytest.mark.parametrize("fmu,keys", [
     ("TrackDynamics", [d.key for d in table.PHYSICS if d.key not in PER_BLOCK]),
     ("ContactWear", [d.key for d in table.PHYSICS if d.key not in PER_BLOCK]),
+    ("WheelsetDynamics", [d.key for d in table.PHYSICS if d.key not in PER_BLOCK]),
     ("RoughnessStore", ["sleeper.spacing_m", "numerics.grid_points", "run.initial.kind", "run.initial.file",
                         "run.initial.seed", "run.initial.level_offset_dB"]),
     ("VehicleCreepage", ["run.traffic.timetable", "run.traffic.interpolation", "run.traffic.mix"]),
@@ -44,7 +45,7 @@ def test_fmu_parameters_carry_the_table_s_units_descriptions_and_defaults(fmu_di
             assert start == expected, name
 
 
-@pytest.mark.parametrize("fmu", ["TrackDynamics", "ContactWear"])
+@pytest.mark.parametrize("fmu", ["TrackDynamics", "ContactWear", "WheelsetDynamics"])
 def test_the_vehicle_quantities_are_inputs_of_the_track_and_the_contact_not_parameters(fmu_dir, fmu):
     """One route: the vehicle's per-block quantities reach the track and the contact as inputs, whose start
     values are the scenario's defaults, and no parameter of the same meaning exists beside them."""
@@ -59,7 +60,8 @@ def test_the_vehicle_quantities_are_inputs_of_the_track_and_the_contact_not_para
             assert variables[name].causality == "input" and float(variables[name].start) == table.signal_start(sig), name
 
 
-@pytest.mark.parametrize("fmu", ["TrackDynamics", "ContactWear", "RoughnessStore", "VehicleCreepage"])
+@pytest.mark.parametrize("fmu", ["TrackDynamics", "ContactWear", "RoughnessStore", "VehicleCreepage",
+                                 "WheelsetDynamics"])
 def test_the_model_description_gives_each_declared_range_as_min_and_max(fmu_dir, fmu):
     """A host sees the ranges the FMU enforces: each numeric parameter's and input's min and max are its
     declaration's bounds, an open bound as the next number inside it (so the bound itself stays refused)."""
@@ -93,4 +95,5 @@ def test_the_model_description_gives_each_declared_range_as_min_and_max(fmu_dir,
             assert float(v.max) == expected_max, v.name
         assert v.min is None or float(v.min) <= float(v.start) if v.start is not None else True, v.name
         checked += 1
-    assert checked >= {"TrackDynamics": 30, "ContactWear": 30, "RoughnessStore": 5, "VehicleCreepage": 5}[fmu]
+    assert checked >= {"TrackDynamics": 30, "ContactWear": 30, "RoughnessStore": 5, "VehicleCreepage": 5,
+                       "WheelsetDynamics": 30}[fmu]

@@ -11,7 +11,7 @@ from railrough.orchestrator.cosim.system import Component
 
 N = 64
 L = 0.6
-NAMES = ("RoughnessStore", "TrackDynamics", "ContactWear", "VehicleCreepage")
+NAMES = ("RoughnessStore", "TrackDynamics", "ContactWear", "VehicleCreepage", "WheelsetDynamics")
 
 
 def names(base, n):
