@@ -19,7 +19,9 @@ WheelsetDynamics FMU's) close each wheel's creepage and tangential force along t
 (:func:`railrough.components.vehicle.wheelset.loop_passage`, ``loop_evaluations`` contact evaluations in
 the block); both 0 (unconnected): the creepage of each wheel is one value, as before.  Outputs
 ``tangential_force[w,i]`` (0 for the models without it, transient2d and fastsim), ``contact_force[w,i]``
-and ``creepage_long_along[w,i]``: what the contact used, for a vehicle that responds.
+and ``creepage_long_along[w,i]``: what the contact used, for a vehicle that responds.  Output
+``shortest_wavelength`` (m): the shortest wavelength its wear holds (fastsim: its patch length; the store
+reports the bands reaching below it as NaN).
 """
 
 from __future__ import annotations
@@ -84,6 +86,7 @@ class ContactWear(ScenarioSlave):
         self.normal[:] = force
         self.along[:] = along
         self._scalars["loop_evaluations"] = float(evaluations)
+        self._scalars["shortest_wavelength"] = contact_wear.shortest_wavelength(self.params, loads)
         key = (speed, *loads, *self.creepage_long, *self.creepage_lat, *self.spin)
         T = self._relaxations.get(key)
         if T is None:

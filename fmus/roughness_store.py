@@ -86,7 +86,8 @@ class RoughnessStore(RailroughSlave):
         self._scalars["rms"] = rg.rms(s.profile)
         self._scalars["passages"] = s.passages
         spectrum = rg.harmonic_spectrum(s.profile, s.length_m)
-        self.band_level[:] = rg.band_levels(s.profile, s.length_m, self.bands, spectrum).level_dB
+        self.band_level[:] = rg.band_levels(s.profile, s.length_m, self.bands, spectrum,
+                                            shortest_m=float(self._scalars["shortest_wavelength"])).level_dB
         self.spectrum_level[:] = spectrum.level_dB
 
     def advance(self, time: float, passages: float) -> None:

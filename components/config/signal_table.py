@@ -187,6 +187,9 @@ SIGNALS: tuple[Signal, ...] = (
       "solved with (the track's, clipped at 0)"),
     S("creepage_long_along", "1", "wheel,point", CONTACT, (), "longitudinal creepage of wheel {w} at x_{i} the "
       "contact used: its mean, the vehicle's variation and its wheelset's response"),
+    S("shortest_wavelength", "m", "scalar", CONTACT, (STORE,), "the shortest wavelength the contact's wear holds "
+      "(0: every one of the grid; fastsim: its patch length); the store's bands reaching below it are NaN",
+      interval="[0, 1]", result="shortest_wavelength", observed_at=STORE, optional=True),
     S("loop_evaluations", "1", "scalar", CONTACT, (), "contact evaluations of the wheelsets' loops in the block "
       "(one per wheel without a loop)", result="loop_evaluations"),
     S("creepage_lat", "1", "wheel", VEHICLE, (CONTACT,), "lateral creepage of wheel {w} in the block",

@@ -11,6 +11,7 @@ carter       Carter's closed-form 2D steady rolling contact
 transient2d  Kalker's transient 2D rolling contact on a rail-fixed grid
 kalker       Kalker's creepage coefficients C11, C22, C23 (table)
 fastsim      Kalker's FASTSIM on the Hertz ellipse, batched
+fastsim_profile  FASTSIM on the profile's patch: the simplified theory's normal contact on the rail under the wheel
 wear         one-passage rail wear (Eq. 1/2 of Sheng et al. 2006): ``passage_wear``; the contact's own
              response per harmonic, ``wear_relaxation``
 filter       the contact filter per wavelength band (DPRS, 2D non-Hertzian, linearised half-space)

@@ -35,7 +35,7 @@ import numpy as np
 
 from .kalker import kalker_coefficients
 
-__all__ = ["FastsimResult", "fastsim", "flexibilities", "fastsim_loop"]
+__all__ = ["FastsimResult", "fastsim", "flexibilities", "weighted_flexibility", "fastsim_loop"]
 
 
 def flexibilities(a, b, G, nu):
@@ -49,7 +49,8 @@ def flexibilities(a, b, G, nu):
     return L1, L2, L3
 
 
-def _weighted_flexibility(L1, L2, L3, a, b, xi, eta, phi):
+def weighted_flexibility(L1, L2, L3, a, b, xi, eta, phi):
+    """The creepage-weighted flexibility L of Kalker (1982) [m/Pa]."""
     c = np.sqrt(a * b)
     num = np.abs(xi) * L1 + np.abs(eta) * L2 + np.abs(phi) * c * L3
     den = np.sqrt(xi**2 + eta**2 + (phi * c) ** 2)
@@ -148,7 +149,7 @@ def fastsim(a, b, normal_force, xi, eta=0.0, phi=0.0, *, mu, G, nu, speed=1.0,
     shape = a.shape
     a, b, fn, xi, eta, phi, mu = (np.atleast_1d(v).ravel() for v in (a, b, fn, xi, eta, phi, mu))
     L1, L2, L3 = flexibilities(a, b, G, nu)
-    L = _weighted_flexibility(L1, L2, L3, a, b, xi, eta, phi)
+    L = weighted_flexibility(L1, L2, L3, a, b, xi, eta, phi)
     if y_over_b is None:
         yb = -1.0 + (2.0 * np.arange(ny) + 1.0) / ny
         dy = (2.0 * b / ny)[:, None]
@@ -244,7 +245,7 @@ def fastsim_loop(a, b, normal_force, xi, eta, phi, *, mu, G, nu, speed=1.0, nx=5
     ``benchmarks/contact.py``.  Returns ``(fx, fy, mz, frictional_power)``.
     """
     L1, L2, L3 = (float(v) for v in flexibilities(a, b, G, nu))
-    L = float(_weighted_flexibility(L1, L2, L3, a, b, xi, eta, phi))
+    L = float(weighted_flexibility(L1, L2, L3, a, b, xi, eta, phi))
     p0p = 2.0 * normal_force / (np.pi * a * b)
     fx = fy = mz = pw = 0.0
     dy = 2.0 * b / ny

@@ -52,6 +52,7 @@ from ..config import parameter_table as _table
 from . import carter as _carter
 from .elastic import elastic_from_params
 from .fastsim import fastsim
+from .fastsim_profile import profile_fastsim
 from .hertz import hertz_ellipse, hertz_line, patch_curvature
 from .nonhertz import line_contact
 from .chebyshev2d import ProfileSlope
@@ -70,6 +71,8 @@ __all__ = [
     "saturation_creepage",
     "creep_slope",
     "fastsim_wear_rate_map",
+    "low_pass",
+    "shortest_wavelength",
     "steady_contact",
 ]
 
@@ -80,6 +83,20 @@ ALONG_MODELS = ("steady2d", "carter")
 
 #: sub-elements across the patch for the quasi-steady line integrals
 LINE_ELEMENTS = 200
+#: fastsim: elements per Hertz half-length of the static load along the centre line (the wear within
+#: 0.2 % of FASTSIM on the exact ellipse, tests/unit/test_contact_wear.py)
+FASTSIM_POINTS_PER_HALF_LENGTH = 40
+#: fastsim: half-width of the window that moves with the wheel, in Hertz half-lengths of the largest force
+#: (widened where the patch reaches its end)
+FASTSIM_WINDOW_HALF_LENGTHS = 1.4
+#: fastsim: the widest window, in Hertz half-lengths of the static load
+FASTSIM_WIDEST_WINDOW = 20.0
+#: fastsim: the shortest wavelength it sees and wears, in Hertz half-lengths of the static load (the
+#: patch length): its elastic foundation couples no two points, and its own response grows the
+#: wavelengths shorter than about the half-length at a rate rising with the wavenumber
+#: (benchmarks/fastsim_profile.py), which a half-space damps (steady2d).  Its wear is the band-limited
+#: projection: where a wheel is off the rail it may ring by a few per cent of the mean
+FASTSIM_SHORTEST_HALF_LENGTHS = 2.0
 #: rail points per Hertz half-length of the transient model
 TRANSIENT_POINTS_PER_HALF_LENGTH = 20
 #: steady2d on panels (a patch in pieces): panels per Hertz half-length of the static load (the
@@ -251,18 +268,69 @@ def _carter_wheel(params, F_w, kappa, xi, N, h, wear_too=True):
     return _deposit(N, h, k_idx, a, elem), force
 
 
-def _fastsim_wheel(params, F_w, kappa, xi, eta, phi, N, h, V, nx=LINE_ELEMENTS):
-    el, on, _ = _hertz_positions(params, F_w, kappa, "fastsim")
+def _fastsim_wheel(params, F_w, roughness, xi, eta, phi, N, h, V, static_load):
+    """Wear (N,) of one wheel by FASTSIM on the profile's patch at each position (:mod:`.fastsim_profile`)."""
+    el = elastic_from_params(params)
+    on = F_w > 0.0
     k_idx = np.flatnonzero(on)
     if k_idx.size == 0:
         return np.zeros(N)
-    ell = hertz_ellipse(F_w[k_idx], kappa[k_idx], 1.0 / params.contact.transverse_radius_m, el.e_star)
-    res = fastsim(ell.a, ell.b, F_w[k_idx], xi, eta, phi, mu=params.contact.friction_coefficient,
-                  G=el.shear_modulus_Pa, nu=el.poisson_ratio, speed=V, nx=nx, y_over_b=[0.0])
+    R = params.wheel.radius_m
+    Rt = params.contact.transverse_radius_m
+    a_static = float(hertz_ellipse(static_load, 1.0 / R, 1.0 / Rt, el.e_star).a)
+    m = max(1, int(math.ceil(h / (a_static / FASTSIM_POINTS_PER_HALF_LENGTH))))
+    dx = h / m
+    shortest = FASTSIM_SHORTEST_HALF_LENGTHS * a_static
+    fine = fourier_refine(low_pass(roughness, N * h, shortest), m)
+    S = fine.size
+    reach = FASTSIM_WINDOW_HALF_LENGTHS * float(np.max(hertz_ellipse(F_w[k_idx], 1.0 / R, 1.0 / Rt, el.e_star).a))
     kr = params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3
-    dens = res.power_density[:, 0, ::-1]  # trailing edge first
-    elem = kr * dens * (2.0 * ell.a[:, None] / nx) / V
-    return _deposit(N, h, k_idx, np.asarray(ell.a), elem)
+    wear = np.zeros(N)
+    todo = np.arange(k_idx.size)
+    while todo.size:
+        half = int(math.ceil(reach / dx))
+        offsets = np.arange(-half, half + 1)
+        k = k_idx[todo]
+        gap = (offsets * dx)[None, :] ** 2 / (2.0 * R) - (fine[(k[:, None] * m + offsets[None, :]) % S]
+                                                          - fine[(k * m) % S][:, None])
+        res = profile_fastsim(gap, F_w[k], xi, eta, phi, wheel_radius=R, transverse_radius=Rt,
+                              e_star=el.e_star, G=el.shear_modulus_Pa, nu=el.poisson_ratio,
+                              mu=params.contact.friction_coefficient, dx=dx, speed=V)
+        wider = res.touches_window()
+        if wider.any() and (half + 1) * dx > FASTSIM_WIDEST_WINDOW * a_static:
+            i = int(k[np.flatnonzero(wider)[0]])
+            raise ValueError(f"roughness: the FASTSIM patch of the wheel at grid point {i} reaches beyond "
+                             f"{FASTSIM_WIDEST_WINDOW:g} static half-lengths ({(half + 1) * dx:.4g} m) of the "
+                             "wheel: the profile carries the wheel far from its position (a profile of "
+                             "millimetres under the wheel)")
+        done = ~wider
+        elem = kr * res.power_density[done] * dx / V
+        wear += _deposit(N, h, k[done], np.full(int(done.sum()), (half + 0.5) * dx), elem)
+        todo = todo[wider]
+        reach *= 1.5
+    # the wear too: harmonics the contact does not see but the track does would close a loop through the
+    # track's force alone (measured: the first harmonic under the cut grew by 12 dB in 500,000 passages)
+    return low_pass(wear, N * h, shortest)
+
+
+def low_pass(values, period, shortest) -> np.ndarray:
+    """The periodic grid values without their harmonics of wavelength shorter than ``shortest`` [m]."""
+    spec = np.fft.rfft(values)
+    n = np.arange(spec.size)
+    spec[n * shortest > period] = 0.0
+    return np.fft.irfft(spec, n=np.size(values))
+
+
+def shortest_wavelength(params, static_load, model=None) -> float:
+    """The shortest wavelength the wear of ``model`` holds [m]: FASTSIM's patch length at the largest
+    static load (it sees and wears no shorter one), 0 for the other models (all the grid's)."""
+    model = params.contact.model if model is None else model
+    if model != "fastsim":
+        return 0.0
+    el = elastic_from_params(params)
+    ell = hertz_ellipse(float(np.max(static_load)), 1.0 / params.wheel.radius_m,
+                        1.0 / params.contact.transverse_radius_m, el.e_star)
+    return FASTSIM_SHORTEST_HALF_LENGTHS * float(ell.a)
 
 
 def fourier_refine(values, factor: int) -> np.ndarray:
@@ -588,6 +656,9 @@ def passage_contact(params, force, roughness, creepage_long, creepage_lat, spin,
             wheel_wear, traction[w] = _steady_wheel(params, F[w], r, xi[w], N, h, loads[w], wear)
             total += wheel_wear
             continue
+        if model == "fastsim":
+            total += _fastsim_wheel(params, F[w], r, xi[w], eta[w], phi[w], N, h, V, loads[w])
+            continue
         # The rail's curvature averaged over the patch; two fixed-point passes
         # (the patch length depends on the curvature).
         fpw = np.maximum(F[w], 1e-9 * loads[w]) / params.contact.width_m
@@ -600,8 +671,6 @@ def passage_contact(params, force, roughness, creepage_long, creepage_lat, spin,
         if model == "carter":
             wheel_wear, traction[w] = _carter_wheel(params, F[w], kappa, xi[w], N, h, wear)
             total += wheel_wear
-        elif model == "fastsim":
-            total += _fastsim_wheel(params, F[w], kappa, xi[w], eta[w], phi[w], N, h, V)
         else:
             total += _transient_wheel(params, F[w], kappa, r, xi[w], N, h, V, period=period)
     return PassageContact(total if wear else None, traction)

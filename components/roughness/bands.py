@@ -267,8 +267,8 @@ class BandLevels:
     harmonics : (B,) int array
         Number of harmonics of the bay inside each band.
     level_dB : (B,) array
-        ``10 lg(r_rms^2 / r0^2)``; NaN for a band without harmonics, without roughness or below
-        :data:`LEVEL_FLOOR_DB`.
+        ``10 lg(r_rms^2 / r0^2)``; NaN for a band without harmonics, without roughness, below
+        :data:`LEVEL_FLOOR_DB` or reaching below the wear's shortest wavelength.
     """
 
     j: np.ndarray
@@ -287,7 +287,7 @@ def default_bands(points: int, length_m: float) -> np.ndarray:
 
 
 def band_levels(roughness: Any, length_m: float, bands: Sequence[int] | None = None,
-                spectrum: Spectrum | None = None) -> BandLevels:
+                spectrum: Spectrum | None = None, shortest_m: float = 0.0) -> BandLevels:
     """One-third-octave band levels of a periodic profile (see module notes).
 
     Parameters
@@ -300,6 +300,9 @@ def band_levels(roughness: Any, length_m: float, bands: Sequence[int] | None = N
         Band indices ``j``; default: all bands containing harmonics of the grid.
     spectrum : Spectrum, optional
         The profile's :func:`harmonic_spectrum`, if the caller has it already.
+    shortest_m : float
+        The shortest wavelength the wear that made the profile holds [m] (the contact's
+        ``shortest_wavelength``; 0: all): a band reaching below it is NaN.
     """
     spec = harmonic_spectrum(roughness, length_m) if spectrum is None else spectrum
     harmonics = int(spec.n[-1]) if spec.n.size else 0
@@ -309,6 +312,9 @@ def band_levels(roughness: Any, length_m: float, bands: Sequence[int] | None = N
     j, band, inside, count, nominal, centre = _band_plan(harmonics, float(length_m),
                                                          tuple(int(b) for b in np.asarray(bands).ravel()))
     ms = np.bincount(band, weights=spec.mean_square_m2[inside], minlength=j.size)
+    level = _level(ms / R0_M**2, LEVEL_FLOOR_DB)
+    if shortest_m > 0.0:
+        level = np.where(band_edges(j)[1] > 1.0 / shortest_m, np.nan, level)
     return BandLevels(
         j=j,
         nominal_wavelength_cm=nominal,
@@ -316,7 +322,7 @@ def band_levels(roughness: Any, length_m: float, bands: Sequence[int] | None = N
         centre_wavelength_m=1.0 / centre,
         mean_square_m2=ms,
         harmonics=count,
-        level_dB=_level(ms / R0_M**2, LEVEL_FLOOR_DB),
+        level_dB=level,
     )
 
 

@@ -99,8 +99,11 @@ def test_wheels_add_and_zero_force_or_creepage_gives_no_wear():
     assert np.allclose(both, one + two)
     F0 = F1.copy()
     F0[0, 100:200] = 0.0
-    w = passage_wear(PARAMS, F0, rough, [XI], [0], [0], model="fastsim")
+    w = passage_wear(PARAMS, F0, rough, [XI], [0], [0], model="carter")
     assert np.all(w[120:180] == 0.0) and np.all(w[300:] > 0)
+    # fastsim's wear is band-limited (its patch length, test_fastsim_profile.py): off the rail it rings
+    w = passage_wear(PARAMS, F0, rough, [XI], [0], [0], model="fastsim")
+    assert np.abs(w[120:180]).max() < 0.05 * w[300:].mean() and np.all(w[300:] > 0)
     assert np.all(passage_wear(PARAMS, F1, rough, [0.0], [0], [0], model="carter") == 0.0)
     # K scales the wear linearly
     p2 = PARAMS.replace(**{"contact.wear_constant_kg_N_m": 5e-9})
@@ -145,8 +148,9 @@ def test_non_hertzian_curvature_is_rejected_or_handled():
     F = np.full((1, 600), 1e5)
     with pytest.raises(ValueError, match="roughness: the rail curvature"):
         passage_wear(p, F, rough, [XI], [0], [0], model="carter")
-    with pytest.raises(ValueError, match="1/R_eff"):
-        passage_wear(p, F, rough, [XI], [0], [0], model="fastsim")
+    # FASTSIM on the profile's patch (tests/unit/test_fastsim_profile.py) needs no ellipse
+    wf = passage_wear(p, F, rough, [XI], [0], [0], model="fastsim")
+    assert np.all(np.isfinite(wf)) and wf.min() > -0.05 * wf.max() and wf.mean() > 0
     w = passage_wear(p, F, rough, [XI], [0], [0], model="transient2d")
     assert np.all(np.isfinite(w)) and np.all(w >= 0) and w.max() > 0
     # the non-Hertzian patch follows the profile: the wear is far from uniform

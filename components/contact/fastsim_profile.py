@@ -1,0 +1,210 @@
+"""FASTSIM on the rail's profile: the simplified theory's normal and tangential contact on the centre line.
+
+Kalker's simplified theory treats the surface as an elastic foundation for the
+normal as for the tangential problem (Kalker 1990, section 3.5): the pressure
+is proportional to the interpenetration,
+
+    p(x, y) = (delta - z(x, y))_+ / L_n,
+
+which on the Hertz geometry is FASTSIM's parabolic pressure.  Here the
+separation carries the rail's longitudinal profile r(x) under the wheel at x_k,
+
+    z(x, y) = x^2 / (2 R) - (r(x_k + x) - r(x_k)) + y^2 / (2 R_y),
+
+so a patch exists on any finite profile: it shortens on a crest, lengthens in
+a hollow and falls into pieces where the profile has several crests under the
+wheel; a concave rail (1/R_eff <= 0), where no Hertz ellipse exists, is one
+more profile.  The foundation's constants come from the Hertz ellipse of the
+same force on the smooth rail (semi-axes a0, b0): ``delta0 = a0^2 / (2 R)``,
+``R_y = b0^2 / (2 delta0)`` and ``L_n = pi a0 b0 delta0 / (2 F)``, so that on
+the smooth rail the patch is that ellipse and the pressure FASTSIM's; the
+tangential flexibilities are Kalker's for that ellipse
+(:func:`railrough.components.contact.fastsim.flexibilities`).  This follows the
+non-elliptic FASTSIM of Kik & Piotrowski (1996), whose patch is the
+interpenetration region of a reduced (virtual) penetration; here the
+reduction is the calibration on the smooth rail's ellipse.
+
+Across the rail the integral of ``(c - y^2/(2 R_y))_+`` is
+``(4/3) sqrt(2 R_y) c^(3/2)``: the force ``F = (4/3) sqrt(2 R_y)/L_n
+integral (delta - z(x, 0))_+^(3/2) dx`` fixes delta (bisection; the integral
+grows with delta).  The tangential problem is FASTSIM on the centre line y = 0
+(:mod:`railrough.components.contact.fastsim`), marched from the leading edge of
+a window that moves with the wheel, the traction bound ``mu p(x, 0)``; where
+the pressure is zero the traction is zero.  The wear is the frictional work
+per element (Eq. (1)-(2) of Sheng et al. 2006).
+
+References
+----------
+J.J. Kalker, *Three-dimensional elastic bodies in rolling contact*, 1990.
+J. Kik, J. Piotrowski, A fast, approximate method to calculate normal load at
+contact between wheel and rail and creep forces during rolling, 2nd Mini
+Conference on Contact Mechanics and Wear of Rail/Wheel Systems, Budapest 1996.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .fastsim import flexibilities, weighted_flexibility
+from .hertz import hertz_ellipse
+
+__all__ = ["ProfileFastsim", "Foundation", "foundation", "approach", "profile_fastsim"]
+
+#: bisection steps for the approach (the bracket shrinks by 2^-60: round-off)
+APPROACH_STEPS = 60
+
+
+@dataclass(frozen=True)
+class Foundation:
+    """The elastic foundation calibrated on the smooth rail's Hertz ellipse (per contact, shape (K,)).
+
+    Attributes
+    ----------
+    a0, b0 : ndarray
+        Semi-axes of the smooth rail's ellipse [m] (rolling, lateral).
+    lateral_radius : ndarray
+        ``R_y`` [m]: the lateral radius of the separation that makes the smooth patch that ellipse.
+    compliance : ndarray
+        ``L_n`` [m/Pa]: interpenetration per unit pressure.
+    delta0 : ndarray
+        The approach on the smooth rail, ``a0^2 / (2 R)`` [m].
+    """
+
+    a0: np.ndarray
+    b0: np.ndarray
+    lateral_radius: np.ndarray
+    compliance: np.ndarray
+    delta0: np.ndarray
+
+    def force_factor(self) -> np.ndarray:
+        """``(4/3) sqrt(2 R_y) / L_n``: the force per ``integral (delta - z)_+^(3/2) dx`` [N/m^(5/2)]."""
+        return (4.0 / 3.0) * np.sqrt(2.0 * self.lateral_radius) / self.compliance
+
+
+def foundation(force, wheel_radius, transverse_radius, e_star) -> Foundation:
+    """The foundation of each normal force on the smooth rail (see the module's notes)."""
+    F = np.asarray(force, dtype=float)
+    ell = hertz_ellipse(F, 1.0 / wheel_radius, 1.0 / transverse_radius, e_star)
+    a0, b0 = np.asarray(ell.a, dtype=float), np.asarray(ell.b, dtype=float)
+    delta0 = a0**2 / (2.0 * wheel_radius)
+    return Foundation(a0=a0, b0=b0, lateral_radius=b0**2 / (2.0 * delta0),
+                      compliance=np.pi * a0 * b0 * delta0 / (2.0 * F), delta0=delta0)
+
+
+def approach(gap, force, found: Foundation, dx) -> np.ndarray:
+    """The approach delta [m] per row of ``gap`` (K, n) [m] that carries ``force`` (K,) [N].
+
+    ``gap`` is the centre line's separation z(x, 0) at the centres of elements of length ``dx``.
+    """
+    target = np.asarray(force, dtype=float) / (found.force_factor() * dx)
+    lo = gap.min(axis=1)
+
+    def load(delta):
+        return (np.clip(delta[:, None] - gap, 0.0, None) ** 1.5).sum(axis=1)
+
+    hi = lo + found.delta0
+    short = load(hi) < target
+    while short.any():
+        hi = np.where(short, lo + 2.0 * (hi - lo), hi)
+        short = load(hi) < target
+    for _ in range(APPROACH_STEPS):
+        mid = 0.5 * (lo + hi)
+        above = load(mid) >= target
+        hi = np.where(above, mid, hi)
+        lo = np.where(above, lo, mid)
+    return 0.5 * (lo + hi)
+
+
+@dataclass(frozen=True)
+class ProfileFastsim:
+    """FASTSIM on the centre line of a batch of patches on the profile (K rows, n elements, trailing edge first).
+
+    Attributes
+    ----------
+    pressure : ndarray (K, n)
+        Centre-line pressure p(x, 0) [Pa].
+    traction : ndarray (K, n)
+        Longitudinal traction on the wheel [Pa].
+    power_density : ndarray (K, n)
+        Frictional power per unit area [W/m^2]; the wear of a rail point crossing an element is
+        ``(K/rho) power_density dx / V``.
+    approach : ndarray (K,)
+        The approach delta [m] (relative to the profile under the wheel).
+    """
+
+    pressure: np.ndarray
+    traction: np.ndarray
+    power_density: np.ndarray
+    approach: np.ndarray
+
+    def touches_window(self) -> np.ndarray:
+        """Rows whose pressure reaches the window's first or last element (a wider window is needed)."""
+        return (self.pressure[:, 0] > 0.0) | (self.pressure[:, -1] > 0.0)
+
+
+def profile_fastsim(gap, force, xi, eta, phi, *, wheel_radius, transverse_radius, e_star, G, nu, mu,
+                    dx, speed) -> ProfileFastsim:
+    """Normal and tangential contact of a batch of wheel positions on the profile.
+
+    Parameters
+    ----------
+    gap : ndarray (K, n)
+        ``x^2/(2R) - (r(x_k + x) - r(x_k))`` [m] at the element centres ``x`` of a window of ``n``
+        elements of length ``dx`` [m], ordered by increasing x (the trailing edge first).
+    force : ndarray (K,)
+        Normal force [N], > 0.
+    xi, eta, phi : float or ndarray (K,)
+        Longitudinal and lateral creepage, spin [1/m].
+    wheel_radius, transverse_radius : float
+        The wheel's rolling radius and the rail head's transverse radius [m].
+    e_star, G, nu, mu : float
+        Contact modulus, shear modulus [Pa], Poisson's ratio, coefficient of friction.
+    dx : float
+        Element length [m].
+    speed : float
+        Rolling speed [m/s].
+
+    Returns
+    -------
+    ProfileFastsim
+    """
+    gap = np.asarray(gap, dtype=float)
+    K, n = gap.shape
+    F = np.asarray(force, dtype=float)
+    found = foundation(F, wheel_radius, transverse_radius, e_star)
+    delta = approach(gap, F, found, dx)
+    p = np.clip(delta[:, None] - gap, 0.0, None) / found.compliance[:, None]
+    xi, eta, phi = (np.broadcast_to(np.asarray(v, dtype=float), (K,)) for v in (xi, eta, phi))
+    L1, L2, L3 = flexibilities(found.a0, found.b0, G, nu)
+    L = weighted_flexibility(L1, L2, L3, found.a0, found.b0, xi, eta, phi)
+    # x from the patch's centre of pressure: the point about which the spin turns
+    x = (np.arange(n) - 0.5 * (n - 1)) * dx
+    x = x[None, :] - ((p * x[None, :]).sum(axis=1) / p.sum(axis=1))[:, None]
+    wx = dx * xi / L1
+    wy = dx * eta / L2
+    wyx = dx * phi / L3
+    kslip = 0.5 * speed * L / dx
+    g = mu * p
+    qx = np.zeros(K)
+    qy = np.zeros(K)
+    traction = np.zeros((K, n))
+    dens = np.zeros((K, n))
+    u = delta[:, None] - gap
+    u_prev = np.full(K, -1.0)
+    for e in range(n - 1, -1, -1):
+        # a patch (or a piece of one) that begins inside the element: the rigid slip from its edge
+        # (where u = delta - z crosses zero between the element centres) on
+        entering = (u_prev <= 0.0) & (u[:, e] > 0.0)
+        f = np.where(entering, u[:, e] / np.where(entering, u[:, e] - u_prev, 1.0), 1.0)
+        qhx = qx - f * wx
+        qhy = qy - f * (wy + wyx * (x[:, e] + 0.5 * f * dx))
+        mag = np.hypot(qhx, qhy)
+        scale = np.where(mag > g[:, e], g[:, e] / np.where(mag > 0.0, mag, 1.0), 1.0)
+        nqx, nqy = qhx * scale, qhy * scale
+        dens[:, e] = kslip * ((qx + nqx) * (qhx - nqx) + (qy + nqy) * (qhy - nqy))
+        qx, qy = nqx, nqy
+        traction[:, e] = qx
+        u_prev = u[:, e]
+    return ProfileFastsim(pressure=p, traction=traction, power_density=dens, approach=delta)
