@@ -374,7 +374,7 @@ MUTANTS = (
            "        return max(1.0, self.config.max_change / (relative * scale))",
            ("tests/integration/test_orchestrator.py",)),
     Mutant("band levels keep the solvers' numbers under a tenth of a nanometre", "components/roughness/bands.py",
-           "level_dB=_level(ms / R0_M**2, LEVEL_FLOOR_DB),", "level_dB=_level(ms / R0_M**2),",
+           "level = _level(ms / R0_M**2, LEVEL_FLOOR_DB)", "level = _level(ms / R0_M**2)",
            ("tests/unit/test_roughness.py",)),
     Mutant("the track takes the wheels' static loads in reverse order", "fmus/track_dynamics.py",
            'speed, loads = float(self._scalars["speed_m_s"]), self.static_load.copy()',
@@ -486,7 +486,26 @@ MUTANTS = (
            "if False and optional_connection(c) and c.source in slaves:",
            ("tests/integration/test_cosim_general.py::test_the_c_vehicle_drives_the_wear_block_by_block",)),
     Mutant("the wheelset loop keeps the creep slopes of the operating point", "components/vehicle/wheelset.py",
-           "        if change > previous / 3.0:", "        if False:", ("tests/unit/test_wheelset.py",)),)
+           "        if change > previous / 3.0:", "        if False:", ("tests/unit/test_wheelset.py",)),
+    Mutant("FASTSIM on the profile turns the spin about the wheel's position", "components/contact/fastsim_profile.py",
+           "    x = x[None, :] - ((p * x[None, :]).sum(axis=1) / p.sum(axis=1))[:, None]",
+           "    x = x[None, :] + 0.0 * p", ("tests/unit/test_fastsim_profile.py",)),
+    Mutant("FASTSIM on the profile starts a patch at the centre of the element before it",
+           "components/contact/fastsim_profile.py",
+           "        f = np.where(entering, u[:, e] / np.where(entering, u[:, e] - u_prev, 1.0), 1.0)",
+           "        f = np.ones(K)", ("tests/unit/test_fastsim_profile.py", "tests/unit/test_contact_wear.py")),
+    Mutant("the foundation's force across the rail misses its 4/3", "components/contact/fastsim_profile.py",
+           "        return (4.0 / 3.0) * np.sqrt(2.0 * self.lateral_radius) / self.compliance",
+           "        return np.sqrt(2.0 * self.lateral_radius) / self.compliance", ("tests/unit/test_fastsim_profile.py",)),
+    Mutant("FASTSIM returns the wear of the wavelengths it does not see", "components/contact/wear.py",
+           "    return low_pass(wear, N * h, shortest)", "    return wear", ("tests/unit/test_fastsim_profile.py",)),
+    Mutant("the store reports the bands below the contact's shortest wavelength", "fmus/roughness_store.py",
+           'shortest_m=float(self._scalars["shortest_wavelength"])).level_dB', "shortest_m=0.0).level_dB",
+           ("tests/integration/test_fastsim_runs.py",)),
+    Mutant("the lateral radius of the foundation is the rail's", "components/contact/fastsim_profile.py",
+           "    return Foundation(a0=a0, b0=b0, lateral_radius=b0**2 / (2.0 * delta0),",
+           "    return Foundation(a0=a0, b0=b0, lateral_radius=transverse_radius + 0.0 * b0,",
+           ("tests/unit/test_fastsim_profile.py",)),)
 
 
 def _copy(dest: Path) -> None:

@@ -140,8 +140,9 @@ def test_exported_ssp_runs_to_the_same_result(scenario, reference, tmp_path):
     system = read_system(ssp, tmp_path / "x")
     assert {c.name for c in system.components} == {"store", "track", "contact", "vehicle", "wheelset"}
     # profile (to track and contact), forces, wear, the contact's own response (2 x N / 2), the vehicle's creepage
-    # along the passage, the wheelset's gains (2 x N / 2); speed, load, 3 creepages; the wheelset's speed, load, creepage
-    assert len(system.connections) == 7 * N + 10
+    # along the passage, the wheelset's gains (2 x N / 2); speed, load, 3 creepages; the wheelset's speed, load, creepage;
+    # the contact's shortest wavelength to the store
+    assert len(system.connections) == 7 * N + 11
     assert system.component("store").parameters["initial.seed"] == 11
     b, _ = load(reference[0])
     for backend in ("fmu", "local"):
