@@ -1,6 +1,7 @@
 """A growth run with FASTSIM on the profile (contact.model = "fastsim"): the store's bands reaching below the
 contact's shortest wavelength (its patch length, the ContactWear FMU's output) are NaN in the results, the
-others are numbers, through the FMUs as in-process."""
+others are numbers (in-process: the same slave classes as the FMUs; test_orchestrator.py counts the
+connection in the exported system)."""
 
 import numpy as np
 import pytest
@@ -13,8 +14,7 @@ from railrough.orchestrator.app.runner import run
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("backend", ["local", "fmu"])
-def test_a_fastsim_run_reports_no_band_shorter_than_its_patch(tmp_path, small_scenario, backend):
+def test_a_fastsim_run_reports_no_band_shorter_than_its_patch(tmp_path, small_scenario, backend="local"):
     path = tmp_path / "fastsim.toml"
     # a heavy axle on a large wheel: a patch of 27 mm, longer than the small grid's shortest wavelength (19 mm)
     path.write_text(small_scenario(7, passages=20000, block=10000) + '\n[contact]\nmodel = "fastsim"\n'

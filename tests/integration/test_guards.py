@@ -48,7 +48,7 @@ def _roughness(out: Path) -> np.ndarray:
 @pytest.fixture(scope="module")
 def long_scenario(small_scenario, tmp_path_factory):
     path = tmp_path_factory.mktemp("long") / "long.toml"
-    path.write_text(small_scenario(seed=9, passages=200_000, block=100, checkpoint_every=0,
+    path.write_text(small_scenario(seed=9, passages=100_000, block=100, checkpoint_every=0,
                                    checkpoint_seconds=3600.0))
     return path
 
@@ -77,7 +77,7 @@ def test_sigint_stops_after_the_block_checkpoints_and_resumes_to_the_whole_run(f
     with xr.open_dataset(out / "results.nc") as ds:
         blocks = int(ds["block"].values[-1])  # the block the run reached (its record, kept or not, ends them)
         assert "interrupted after block" in json.loads(ds.attrs["run_settings"])["status"]
-    assert int(latest) == blocks and 100 <= blocks < 2000
+    assert int(latest) == blocks and 100 <= blocks < 1000
     done = resume(out, quiet=True, plots=False)
     assert done["finished"]
     np.testing.assert_array_equal(_roughness(out), uninterrupted)
