@@ -505,7 +505,15 @@ MUTANTS = (
     Mutant("the lateral radius of the foundation is the rail's", "components/contact/fastsim_profile.py",
            "    return Foundation(a0=a0, b0=b0, lateral_radius=b0**2 / (2.0 * delta0),",
            "    return Foundation(a0=a0, b0=b0, lateral_radius=transverse_radius + 0.0 * b0,",
-           ("tests/unit/test_fastsim_profile.py",)),)
+           ("tests/unit/test_fastsim_profile.py",)),
+    Mutant("the track FMU gives its cell's loss factors as the pad factors", "fmus/track_dynamics.py",
+           '"support_x": cell.supports, "bay_length": cell.bays_m, "pad_factor": cell.pad_factors,',
+           '"support_x": cell.supports, "bay_length": cell.bays_m, "pad_factor": cell.loss_factors,',
+           ("tests/integration/test_cell_runs.py",)),
+    Mutant("the results write the cell's layout one bay late", "orchestrator/app/results.py",
+           "        define(ds, name, (\"bay\",), unit, long_name)[:] = layout[name]",
+           "        define(ds, name, (\"bay\",), unit, long_name)[:] = np.roll(layout[name], 1)",
+           ("tests/integration/test_cell_runs.py",)),)
 
 
 def _copy(dest: Path) -> None:

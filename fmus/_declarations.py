@@ -113,8 +113,8 @@ class Declarations:
             self._register_real(name, causality, unit, description, getter, setter, start=value)
 
     def counts(self) -> dict[str, int]:
-        """Elements per index of a shape: wheels ``w``, points ``i``, bands ``b``, harmonics ``n``."""
-        return {"w": self.WHEELS, "i": self.GRID_POINTS, "b": 0, "n": self.GRID_POINTS // 2}
+        """Elements per index of a shape: wheels ``w``, points ``i``, bands ``b``, harmonics ``n``, bays ``s``."""
+        return {"w": self.WHEELS, "i": self.GRID_POINTS, "b": 0, "n": self.GRID_POINTS // 2, "s": self.BAYS}
 
     def describe_element(self, signal: signals.Signal, index: tuple[int, ...]) -> str:
         """The FMU description of one element of a signal (override to add to it)."""

@@ -4,7 +4,9 @@ Inputs ``roughness[i]`` (m), and per block the train speed ``speed_m_s``
 and the static wheel loads ``static_load_N[w]`` (a vehicle supplies them;
 their start values are the scenario's, Table 1's); outputs ``force[w,i]``
 (N), the normal force of wheel ``w`` at rail position ``x_i = (i-1) L/N``,
-and ``loss_of_contact``; the variables are those of the signal table
+and ``loss_of_contact``; the calculated parameters ``support_x[s]``, ``bay_length[s]`` (m), ``pad_factor[s]``,
+``ballast_factor[s]`` and ``loss_factor[s]`` give the cell it runs on, bay by bay (one bay: 0, the
+spacing, 1, 1, 1); the variables are those of the signal table
 (:mod:`railrough.components.config.signal_table`).
 Wraps :class:`railrough.components.track.interaction.WheelTrackInteraction`: one
 operator per speed, built once, kept in memory and, with the parameter
@@ -24,6 +26,8 @@ __all__ = ["TrackDynamics"]
 
 #: Operators (one per speed) kept in memory by one instance.
 SPEEDS_HELD = 8
+#: The cell's layout, one value per bay (calculated parameters: the structure the run ran on).
+LAYOUT = ("support_x", "bay_length", "pad_factor", "ballast_factor", "loss_factor")
 
 
 class TrackDynamics(ScenarioSlave):
@@ -38,6 +42,7 @@ class TrackDynamics(ScenarioSlave):
         self.declared_parameter("run.operator_cache")
         arrays = self.declare_signals()
         self.roughness, self.static_load, self.force = arrays["roughness"], arrays["static_load_N"], arrays["force"]
+        self.layout = {name: arrays[name] for name in LAYOUT}
         self.params = None
         self._sims: dict[float, object] = {}
         self._cache = None
@@ -45,6 +50,14 @@ class TrackDynamics(ScenarioSlave):
     def initialise(self) -> None:
         self.params = self.build_parameters()
         self.check_declared()
+        cell = self.params.track_cell()
+        one = self.params.sleeper.spacing_m
+        values = {"support_x": [0.0], "bay_length": [one], "pad_factor": [1.0], "ballast_factor": [1.0],
+                  "loss_factor": [1.0]} if cell is None else {
+            "support_x": cell.supports, "bay_length": cell.bays_m, "pad_factor": cell.pad_factors,
+            "ballast_factor": cell.ballast_factors, "loss_factor": cell.loss_factors}
+        for name, array in self.layout.items():
+            array[:] = values[name]
         self._cache = OperatorCache(self._params["cache.directory"] or None, memory=SPEEDS_HELD)
         self._sims = {}
 

@@ -532,7 +532,7 @@ RUN: tuple[Declaration, ...] = (
 ) + tuple(
     # The results: one role per observed signal of the signal table, recording railrough's own component.
     D(f"run.observe.{s.result}", "text", s.observed_as, "1", "",
-      f"results: {s.description.format(w='w', i='i', n='n', b='b')} ({s.kind if s.kind != 'real' else 'per block'})",
+      f"results: {s.description.format(w='w', i='i', n='n', b='b', s='s')} ({s.kind if s.kind != 'real' else 'per block'})",
       RAILROUGH)
     for s in _signals.observed())
 

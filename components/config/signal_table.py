@@ -44,7 +44,7 @@ MODELS = (STORE, TRACK, CONTACT, VEHICLE, WHEELSET)
 INSTANCES = {STORE: "store", TRACK: "track", CONTACT: "contact", VEHICLE: "vehicle", WHEELSET: "wheelset"}
 #: What one value of each shape stands for, and the FMI index it takes (1-based, scalarised).
 SHAPES = {"scalar": (), "wheel": ("w",), "point": ("i",), "wheel,point": ("w", "i"), "band": ("b",),
-          "harmonic": ("n",), "wheel,harmonic": ("w", "n")}
+          "harmonic": ("n",), "wheel,harmonic": ("w", "n"), "bay": ("s",)}
 #: The largest creepage gain an input may carry [1/N]: a wheelset's is about 1e-9 to 1e-7.
 MAX_GAIN_1_N = 1.0e-3
 
@@ -212,6 +212,16 @@ SIGNALS: tuple[Signal, ...] = (
       result="wavenumber", kind="calculated"),
     S("period", "m", "scalar", STORE, (), "the period of the profile: the sleeper spacing L, or the length of a "
       "cell of several bays (cell.bays)", result="period", kind="calculated"),
+    S("support_x", "m", "bay", TRACK, (), "position of the support at the start of bay {s} of the track's cell "
+      "(x = 0: the first)", result="support_x", kind="calculated"),
+    S("bay_length", "m", "bay", TRACK, (), "length of bay {s} of the cell (cell.spacing_sd about sleeper.spacing_m)",
+      result="bay_length", kind="calculated"),
+    S("pad_factor", "1", "bay", TRACK, (), "factor on the pad stiffness of the support at the start of bay {s} "
+      "(cell.pad_factors, cell.pad_sd)", result="pad_factor", kind="calculated"),
+    S("ballast_factor", "1", "bay", TRACK, (), "factor on the ballast stiffness under the support at the start of "
+      "bay {s} (0: a hanging sleeper)", result="ballast_factor", kind="calculated"),
+    S("loss_factor", "1", "bay", TRACK, (), "factor on the pad's and the ballast's loss factors of the support at "
+      "the start of bay {s}", result="loss_factor", kind="calculated"),
     S("loss_of_contact", "1", "scalar", TRACK, (), "a wheel loses contact somewhere in the block",
       result="loss_of_contact", kind="boolean"),
     S("wear_mean", "m", "scalar", CONTACT, (), "mean wear depth per passage"),

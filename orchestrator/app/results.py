@@ -51,8 +51,6 @@ from typing import Any
 import numpy as np
 
 from railrough.components.config import signal_table as signals
-from railrough.components.config.cell import Cell
-from railrough.components.config.parameters import CELL_LISTS
 
 from ..cosim.observers import MASTER_FIELDS
 from ..cosim.records import RecordLog
@@ -282,7 +280,7 @@ def write_netcdf(path: Path, log: RecordLog, constants: dict[str, np.ndarray], p
                                             "band level minus the ISO 3095 limit (NaN: no level or no limit in the "
                                             "band)")
         noise_variables = noise.create_variables(ds, log, constants, settings, define)
-        _cell_variables(ds, parameters)
+        _cell_variables(ds, constants)
         for start in range(0, count, CHUNK):
             rows = log.rows(start, start + CHUNK)
             sl = slice(start, start + len(rows))
@@ -564,34 +562,28 @@ def write_report(path: Path, log: RecordLog, constants: dict[str, np.ndarray], s
     return save_png(report_figure(log, constants, settings), Path(path))
 
 
-def _cell(parameters: dict[str, Any]):
-    """The cell of several bays the track FMU ran on (from its recorded ``cell.*`` parameters), or None."""
-    key = "track.cell.{}".format
-    bays = int(parameters.get(key("bays"), 1))
-    if bays <= 1 or "track.sleeper.spacing_m" not in parameters:
-        return None
-    lists = [[float(parameters[key(f"{name}[{j}]")]) for j in range(1, bays + 1) if key(f"{name}[{j}]") in parameters]
-             for name in CELL_LISTS]
-    return Cell.scattered(bays, float(parameters["track.sleeper.spacing_m"]), float(parameters[key("spacing_sd")]),
-                          float(parameters[key("pad_sd")]), int(parameters[key("seed")]), *lists)
+#: The cell's layout the track FMU gives as calculated parameters (one value per bay): netCDF variable, unit,
+#: long name.
+CELL_VARIABLES = (
+    ("support_x", "m", "position of the support at the start of each bay of the cell (x = 0: the first)"),
+    ("bay_length", "m", "length of each bay of the cell (cell.spacing_sd about sleeper.spacing_m)"),
+    ("pad_factor", "1", "factor on the pad stiffness of the support at the start of each bay (cell.pad_factors, "
+     "cell.pad_sd)"),
+    ("ballast_factor", "1", "factor on the ballast stiffness under the support at the start of each bay (0: a "
+     "hanging sleeper)"),
+    ("loss_factor", "1", "factor on the pad's and the ballast's loss factors of the support at the start of each "
+     "bay"))
 
 
-def _cell_variables(ds, parameters: dict[str, Any]) -> None:
-    """The bays and supports of the cell drawn from the ``[cell]`` scatter (dimension ``bay``), if any."""
-    cell = _cell(parameters)
-    if cell is None:
+def _cell_variables(ds, constants: dict[str, np.ndarray]) -> None:
+    """The bays and supports of the cell the track ran on (dimension ``bay``), as its FMU gave them; nothing
+    for one bay or a track FMU that gives none."""
+    layout = {name: np.asarray(constants[name], dtype=float) for name, _, _ in CELL_VARIABLES if name in constants}
+    if len(layout) < len(CELL_VARIABLES) or layout["support_x"].size <= 1:
         return
-    ds.createDimension("bay", cell.bays)
-    define(ds, "support_x", ("bay",), "m", "position of the support at the start of each bay of the cell "
-           "(x = 0: the first)")[:] = cell.supports
-    define(ds, "bay_length", ("bay",), "m", "length of each bay of the cell (cell.spacing_sd about "
-           "sleeper.spacing_m)")[:] = np.asarray(cell.bays_m)
-    define(ds, "pad_factor", ("bay",), "1", "factor on the pad stiffness of the support at the start of each "
-           "bay (cell.pad_factors, cell.pad_sd)")[:] = np.asarray(cell.pad_factors)
-    define(ds, "ballast_factor", ("bay",), "1", "factor on the ballast stiffness under the support at the start "
-           "of each bay (0: a hanging sleeper)")[:] = np.asarray(cell.ballast_factors)
-    define(ds, "loss_factor", ("bay",), "1", "factor on the pad's and the ballast's loss factors of the support "
-           "at the start of each bay")[:] = np.asarray(cell.loss_factors)
+    ds.createDimension("bay", layout["support_x"].size)
+    for name, unit, long_name in CELL_VARIABLES:
+        define(ds, name, ("bay",), unit, long_name)[:] = layout[name]
 
 
 def write_results(directory: Path, log: RecordLog, constants: dict[str, np.ndarray], parameters: dict[str, Any],

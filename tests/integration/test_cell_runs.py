@@ -194,6 +194,44 @@ def test_the_bands_empty_on_one_bay_hold_harmonics_from_three_bays():
 
 
 @pytest.mark.slow
+def _the_track_fmu_gives_the_cell_it_drew(fmu, variables):
+    """fmpy's own slave (not railrough's host) sets a scatter and reads the layout the FMU drew from it."""
+    import shutil
+
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+
+    from railrough.components.config.cell import Cell
+
+    where = extract(str(fmu))
+    slave = FMU2Slave(guid=_guid(fmu), unzipDirectory=where, modelIdentifier="TrackDynamics", instanceName="t")
+    try:
+        slave.instantiate()
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.setReal([variables["cell.spacing_sd"].valueReference, variables["cell.pad_sd"].valueReference,
+                       variables["cell.pad_factors[2]"].valueReference], [0.07, 0.2, 1.3])
+        slave.setInteger([variables["cell.seed"].valueReference], [4])
+        slave.exitInitializationMode()
+        got = {name: slave.getReal([variables[f"{name}[{j}]"].valueReference for j in (1, 2, 3)])
+               for name in ("support_x", "bay_length", "pad_factor", "ballast_factor", "loss_factor")}
+        slave.terminate()
+    finally:
+        slave.freeInstance()
+        shutil.rmtree(where, ignore_errors=True)
+    cell = Cell.scattered(3, 0.6, 0.07, 0.2, 4, (), (1.0, 1.3, 1.0))
+    np.testing.assert_allclose(got["bay_length"], cell.bays_m, rtol=1e-14)
+    np.testing.assert_allclose(got["support_x"], cell.supports, rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(got["pad_factor"], cell.pad_factors, rtol=1e-14)
+    assert len(set(np.round(got["pad_factor"], 9))) == 3 and got["ballast_factor"] == [1.0] * 3
+
+
+def _guid(fmu):
+    from fmpy import read_model_description
+
+    return read_model_description(str(fmu)).guid
+
+
 def test_build_fmus_for_a_cell_and_a_run_that_needs_other_bays(tmp_path, capsys):
     from fmpy import read_model_description
     from fmpy.validation import validate_fmu
@@ -213,6 +251,8 @@ def test_build_fmus_for_a_cell_and_a_run_that_needs_other_bays(tmp_path, capsys)
     assert "cell.pad_factors[4]" not in track
     hanging = track["cell.ballast_factors[2]"]
     assert float(hanging.start) == 1.0 and hanging.description.endswith("; bay 2") and "hanging" in hanging.description
+    assert track["support_x[3]"].causality == "calculatedParameter" and "support_x[4]" not in track
+    _the_track_fmu_gives_the_cell_it_drew(fmus / "TrackDynamics.fmu", track)
     capsys.readouterr()
     scenario = tmp_path / "s.toml"
     scenario.write_text("[numerics]\ngrid_points = 32\nmin_wavelength_m = 0.04\n[cell]\nbays = 2\n")
