@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import shutil
 import sys
@@ -47,8 +48,59 @@ from .system import RailroughSystem, observed_roles, read_system, run_settings, 
 __all__ = ["build_fmus", "load_system", "attach_fmus", "export_ssp", "master_for", "run", "resume", "RunResult", "RunError"]
 
 
-class RunResult(dict):
-    """Paths and figures of a finished (or interrupted) run."""
+@dataclasses.dataclass
+class RunResult:
+    """Paths and figures of a finished, interrupted or failed run (:meth:`as_dict` for JSON).
+
+    Attributes
+    ----------
+    directory : str
+        The run's folder.
+    blocks, passages : int, float
+        Blocks and passages reached.
+    finished : bool
+        The run reached its passages.
+    backend : str
+        ``fmu`` or ``local``.
+    setup_time_s, stepping_time_s, wall_time_s, time_per_block_s : float
+        Seconds of the set-up, of the stepping, of both, and of a block on average.
+    rejected_blocks : int
+        Adaptive blocks repeated smaller.
+    notices : list of str
+        What the run said once (loss of contact, saturation, ...).
+    interrupted : str or None
+        The signal that stopped the run after its block.
+    nothing_to_resume : bool
+        ``resume`` of a finished run without more passages.
+    results : str or None
+        Path of ``results.nc``.
+    files : list of str
+        Every file the results wrote.
+    rms_m, max_exceedance_dB, max_exceedance_band_cm : float
+        The final profile's rms, its worst band over the ISO 3095 limit and that band (NaN: none recorded).
+    """
+
+    directory: str
+    blocks: int | None = None
+    passages: float | None = None
+    finished: bool = False
+    backend: str = ""
+    setup_time_s: float = math.nan
+    stepping_time_s: float = math.nan
+    wall_time_s: float = math.nan
+    time_per_block_s: float = math.nan
+    rejected_blocks: int = 0
+    notices: list[str] = dataclasses.field(default_factory=list)
+    interrupted: str | None = None
+    nothing_to_resume: bool = False
+    results: str | None = None
+    files: list[str] = dataclasses.field(default_factory=list)
+    rms_m: float = math.nan
+    max_exceedance_dB: float = math.nan
+    max_exceedance_band_cm: float = math.nan
+
+    def as_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
 
 
 def master_for(system: RailroughSystem, slaves: dict[str, Slave], directory: str | Path,
@@ -164,7 +216,7 @@ def _settings(master: Master, info: dict[str, Any], status: str) -> dict[str, An
 
 
 def _save(master: Master, out: Path, info: dict[str, Any], status: str, plots: bool, parameters: bool,
-          quiet: bool = True, result: dict[str, Any] | None = None) -> str:
+          quiet: bool = True, result: RunResult | None = None) -> str:
     """Write the results of the blocks recorded so far; returns the path of results.nc.  ``result`` gets the
     files written (``files``) and the final state's figures (:func:`~.results.final_figures`)."""
     params = master.parameter_values() if parameters else {}
@@ -173,8 +225,9 @@ def _save(master: Master, out: Path, info: dict[str, Any], status: str, plots: b
         files = write_results(out, recorder.log, recorder.constants, params, _settings(master, info, status),
                               plots=plots and master.state.block > 0, last=recorder.pending)
     if result is not None:
-        result["files"] = [str(f) for f in files]
-        result.update(final_figures(recorder.log, recorder.constants, last=recorder.pending))
+        result.files = [str(f) for f in files]
+        for key, value in final_figures(recorder.log, recorder.constants, last=recorder.pending).items():
+            setattr(result, key, value)
     return str(out / "results.nc")
 
 
@@ -233,16 +286,16 @@ def _execute(master: Master, out: Path, info: dict[str, Any], quiet: bool, max_b
                                    "interrupted": interrupted})
     if master.finished():
         master.checkpoint_if_new()  # the end: a finished run continues from here to a larger total (--passages)
-        result["results"] = _save(master, out, info, "finished", plots, parameters=True, quiet=quiet, result=result)
+        result.results = _save(master, out, info, "finished", plots, parameters=True, quiet=quiet, result=result)
     elif failure is not None:
         # A failed run keeps the blocks completed before the failure (status attribute).
-        result["results"] = _save(master, out, info, f"failed after block {master.state.block} "
+        result.results = _save(master, out, info, f"failed after block {master.state.block} "
                                   f"({master.state.time:,.0f} passages): {failure}",
                                   plots, parameters=False, result=result)
         failure.partial = result
         raise failure
     elif interrupted:
-        result["results"] = _save(master, out, info, f"interrupted after block {master.state.block} "
+        result.results = _save(master, out, info, f"interrupted after block {master.state.block} "
                                   f"({interrupted}); {_resume_hint(out)}", plots, parameters=True, result=result)
     return result
 

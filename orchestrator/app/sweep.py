@@ -537,10 +537,10 @@ def run_case(spec: Mapping[str, Any]) -> dict[str, Any]:
                 result = afresh()
         else:
             result = afresh()
-        if result.get("finished"):
+        if result.finished:
             report["status"] = "finished"
         else:
-            report["error"] = f"stopped after block {result.get('blocks')} without finishing"
+            report["error"] = f"stopped after block {result.blocks} without finishing"
     except Exception as exc:  # noqa: BLE001 - every failure of a case is reported, the others go on
         report["error"] = _error_text(exc)
         (out / "error.txt").write_text(traceback.format_exc())

@@ -78,8 +78,8 @@ def say(text: str, stream=None) -> None:
 def _partial(exc: BaseException) -> None:
     partial = getattr(exc, "partial", None)
     if partial:
-        say(f"the {partial['blocks']} blocks completed ({partial['passages']:,.0f} passages) are in "
-            f"{partial['results']}")
+        say(f"the {partial.blocks} blocks completed ({partial.passages:,.0f} passages) are in "
+            f"{partial.results}")
 
 
 def _lines(exc: RailroughError) -> list[str]:

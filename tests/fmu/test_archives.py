@@ -352,6 +352,6 @@ def test_a_normal_ssp_still_extracts_and_runs(tmp_path, small_scenario):
     assert {c.name for c in system.components} == {"store", "track", "contact", "vehicle", "wheelset"}
     assert all(Path(c.fmu).is_relative_to(tmp_path / "x") and Path(c.fmu).is_file() for c in system.components)
     result = run(ssp, tmp_path / "o", backend="fmu", quiet=True, plots=False)
-    assert result["finished"]
+    assert result.finished
     unzipped = tmp_path / "o" / "unzipped" / "vehicle"
     assert (unzipped / "modelDescription.xml").exists() and (unzipped / "binaries").is_dir()

@@ -68,5 +68,5 @@ def test_runs_on_the_fmu_backend_build_their_fmus_once(tmp_path, monkeypatch, co
     scen = tmp_path / "s.toml"
     scen.write_text(small_scenario(seed=21, passages=10000))
     for out in ("a", "b"):
-        assert run(scen, tmp_path / out, backend="fmu", quiet=True, plots=False)["finished"]
+        assert run(scen, tmp_path / out, backend="fmu", quiet=True, plots=False).finished
     assert len(counted) == 1 and not (tmp_path / "a" / "fmus").exists()

@@ -174,7 +174,7 @@ def ssp_and_jacobi(tmp_path_factory, small_scenario):
     scenario.write_text(small_scenario(seed=11, algorithm="jacobi"))
     ssp = export_ssp(scenario, work / "system.ssp")
     result = run(ssp, work / "jacobi", backend="fmu", quiet=True, plots=False)
-    assert result["finished"]
+    assert result.finished
     with xr.open_dataset(work / "jacobi" / "results.nc") as ds:
         roughness = ds["roughness"].values.copy()
     assert roughness.shape == (4, N)
@@ -217,7 +217,7 @@ def test_ecos_runs_the_exported_ssp_of_a_cell_of_three_bays_like_the_jacobi_mast
     scenario.write_text(small_scenario(seed=11, algorithm="jacobi").replace(
         "[run]", "[cell]\nbays = 3\nspacing_sd = 0.08\npad_sd = 0.15\nseed = 3\n\n[run]"))
     ssp = export_ssp(scenario, tmp_path / "system.ssp")
-    assert run(ssp, tmp_path / "jacobi", backend="fmu", quiet=True, plots=False)["finished"]
+    assert run(ssp, tmp_path / "jacobi", backend="fmu", quiet=True, plots=False).finished
     with xr.open_dataset(tmp_path / "jacobi" / "results.nc") as ds:
         mine = ds["roughness"].values[1:].copy()
     roughness = [f"roughness[{i}]" for i in range(1, 3 * N + 1)]

@@ -72,8 +72,8 @@ def test_a_cell_of_equal_bays_runs_the_single_bay_twice(tmp_path):
     for tol in (1e-7, 1e-9):
         single = _scenario(tmp_path / f"one{tol:g}.toml", one, tol=tol)
         cell = _scenario(tmp_path / f"two{tol:g}.toml", np.tile(one, 2), {"bays": 2}, tol=tol)
-        assert run(single, tmp_path / f"o1_{tol:g}", backend="local", quiet=True, plots=False)["finished"]
-        assert run(cell, tmp_path / f"o2_{tol:g}", backend="local", quiet=True, plots=False)["finished"]
+        assert run(single, tmp_path / f"o1_{tol:g}", backend="local", quiet=True, plots=False).finished
+        assert run(cell, tmp_path / f"o2_{tol:g}", backend="local", quiet=True, plots=False).finished
         r1, x1 = _roughness(tmp_path / f"o1_{tol:g}")
         r2, x2 = _roughness(tmp_path / f"o2_{tol:g}")
         assert r2.shape == (3, 2 * SMALL) and x2[-1] == pytest.approx(1.2 * (1 - 1 / (2 * SMALL)))
@@ -90,7 +90,7 @@ def _run_and_loop(tmp_path, start, keys, cell=None):
     growth loop on the same components with ``cell`` (default the scenario's): the two final profiles, the
     run's ``x``, the change of the run and its parameters."""
     scenario = _scenario(tmp_path / "s.toml", start, keys, offsets=OFFSETS)
-    assert run(scenario, tmp_path / "o", backend="local", quiet=True, plots=False)["finished"]
+    assert run(scenario, tmp_path / "o", backend="local", quiet=True, plots=False).finished
     mine, x = _roughness(tmp_path / "o")
     params = load_parameters(scenario)
     theirs = grow(params, WheelTrackInteraction(params, cell=cell), 20000, 2, initial=start)
@@ -158,7 +158,7 @@ def test_libcosim_runs_the_ssp_of_a_cell_like_the_fmu_backend(tmp_path, libcosim
     # a random initial profile: libcosim does not resolve a file parameter relative to the archive
     scenario = _scenario(tmp_path / "s.toml", None, UNEQUAL, offsets=OFFSETS, passages=30000, algorithm="jacobi")
     ssp = export_ssp(scenario, tmp_path / "system.ssp")
-    assert run(ssp, tmp_path / "o", backend="fmu", quiet=True, plots=False)["finished"]
+    assert run(ssp, tmp_path / "o", backend="fmu", quiet=True, plots=False).finished
     mine, _ = _roughness(tmp_path / "o")
     theirs = libcosim_roughness(ssp, 10_000, 3, grid_points=3 * SMALL)
     for k in range(1, 4):

@@ -66,7 +66,7 @@ def test_the_c_vehicle_drives_the_wear_block_by_block(reference):
     from railrough.components.track.interaction import WheelTrackInteraction
 
     out, result = reference
-    assert result["finished"] and result["blocks"] == 6
+    assert result.finished and result.blocks == 6
     r, attrs = load(out)
     starts = r["passages"][:-1]
     np.testing.assert_array_equal(r["creepage_long"][1:, 0], [expected_creepage(t) for t in starts])
@@ -92,7 +92,7 @@ def test_both_algorithms_and_backends_with_the_c_vehicle(scenario, reference, tm
     jac = run(scenario, tmp_path / "jacobi", backend="local", quiet=True, plots=False,
               overrides={"algorithm": "jacobi"})
     c, _ = load(tmp_path / "jacobi")
-    assert fmu["finished"] and jac["finished"]
+    assert fmu.finished and jac.finished
     assert not np.array_equal(c["roughness"][-1], a["roughness"][-1])
     # Jacobi: the wear reaching the store lags one block, so block k integrates block k-1's contact wear
     np.testing.assert_allclose(np.abs(c["roughness"][-1]).max(), np.abs(a["roughness"][-1]).max(), rtol=0.3)
@@ -102,7 +102,7 @@ def test_both_algorithms_and_backends_with_the_c_vehicle(scenario, reference, tm
 def test_libcosim_runs_the_system_with_the_c_vehicle_like_the_jacobi_master(scenario, tmp_path, libcosim_roughness):
     ssp = export_ssp(scenario, tmp_path / "system.ssp")
     mine = run(ssp, tmp_path / "jacobi", backend="fmu", quiet=True, plots=False, overrides={"algorithm": "jacobi"})
-    assert mine["finished"]
+    assert mine.finished
     r, _ = load(tmp_path / "jacobi")
     theirs = libcosim_roughness(ssp, BLOCK, 6)
     for k in range(1, 7):
@@ -114,11 +114,11 @@ def test_libcosim_runs_the_system_with_the_c_vehicle_like_the_jacobi_master(scen
 def test_resume_replays_the_fmu_without_state_to_the_uninterrupted_result(scenario, reference, tmp_path, backend):
     first = run(scenario, tmp_path, backend=backend, quiet=True, plots=False, max_blocks=4,
                 overrides={"checkpoint_every": 3})
-    assert not first["finished"] and any("replays" in n for n in first["notices"])
+    assert not first.finished and any("replays" in n for n in first.notices)
     assert (tmp_path / "checkpoints" / "latest").read_text() == "00000003"
     assert not (tmp_path / "checkpoints" / "00000003" / "vehicle.state").exists()
     done = resume(tmp_path, quiet=True, plots=False)
-    assert done["finished"]
+    assert done.finished
     a, _ = load(tmp_path)
     b, _ = load(reference[0])
     np.testing.assert_array_equal(a["roughness"], b["roughness"])
@@ -130,8 +130,8 @@ def test_adaptive_blocks_with_an_fmu_without_state_say_so_and_repeat_nothing(sce
     limit = float(np.max(np.abs(ref["roughness"][1] - ref["roughness"][0]))) / 3
     result = run(scenario, tmp_path, backend="local", quiet=True, plots=False,
                  overrides={"adaptive": True, "max_change_m": limit})
-    assert result["finished"] and result["rejected_blocks"] == 0
-    assert sum("no block is repeated" in n for n in result["notices"]) == 1
+    assert result.finished and result.rejected_blocks == 0
+    assert sum("no block is repeated" in n for n in result.notices) == 1
     r, _ = load(tmp_path)
     assert r["block_size"][2] < BLOCK  # sized down after the first block's change
 
@@ -164,7 +164,7 @@ def test_other_instance_names_run_to_the_same_result(small_scenario, tmp_path):
     renamed = _rewrite_ssp(ssp, tmp_path / "renamed.ssp", rename)
     a = run(renamed, tmp_path / "a", backend="fmu", quiet=True, plots=False)
     b = run(ssp, tmp_path / "b", backend="local", quiet=True, plots=False)
-    assert a["finished"] and b["finished"]
+    assert a.finished and b.finished
     ra, attrs = load(tmp_path / "a")
     rb, _ = load(tmp_path / "b")
     np.testing.assert_array_equal(ra["roughness"], rb["roughness"])
@@ -199,8 +199,8 @@ def test_renamed_instances_and_files_are_found_by_their_model_and_an_unannotated
     base = run(ssp, tmp_path / "base", backend="local", quiet=True, plots=False)
     renamed = _rewrite_ssp(ssp, tmp_path / "renamed.ssp", _renamed_everywhere)
     plain = _rewrite_ssp(ssp, tmp_path / "plain.ssp", lambda m: _renamed_everywhere(m, annotation=False))
-    assert base["finished"] and run(renamed, tmp_path / "r", backend="local", quiet=True, plots=False)["finished"]
-    assert run(plain, tmp_path / "p", backend="local", quiet=True, plots=False)["finished"]
+    assert base.finished and run(renamed, tmp_path / "r", backend="local", quiet=True, plots=False).finished
+    assert run(plain, tmp_path / "p", backend="local", quiet=True, plots=False).finished
     rb, _ = load(tmp_path / "base")
     rr, attrs = load(tmp_path / "r")
     np.testing.assert_array_equal(rr["roughness"], rb["roughness"])  # the annotation's roles, renamed by model
@@ -298,7 +298,7 @@ def test_files_travel_inside_the_exported_ssp(small_scenario, tmp_path):
     shutil.move(ssp, moved)
     shutil.rmtree(src)
     a = run(moved, tmp_path / "moved", backend="fmu", quiet=True, plots=False)
-    assert a["finished"] and b["finished"]
+    assert a.finished and b.finished
     ra, attrs = load(tmp_path / "moved")
     rb, _ = load(tmp_path / "direct")
     np.testing.assert_array_equal(ra["roughness"], rb["roughness"])
@@ -397,12 +397,12 @@ def test_the_vehicle_supplies_speed_and_loads_and_operators_are_built_once_per_s
                     + '\n[run.traffic]\ntimetable = "timetable.csv"\n')
     first = run(scen, tmp_path / "a", backend="local", quiet=True, plots=False,
                 overrides={"operator_cache": str(cache)})
-    assert first["finished"] and builds["n"] == 2  # 40 and 30 m/s, each once
+    assert first.finished and builds["n"] == 2  # 40 and 30 m/s, each once
     r, _ = load(tmp_path / "a")
     np.testing.assert_array_equal(r["speed_m_s"][1:], [40.0, 30.0, 40.0, 30.0])
     second = run(scen, tmp_path / "b", backend="local", quiet=True, plots=False,
                  overrides={"operator_cache": str(cache)})
-    assert second["finished"] and builds["n"] == 2  # across runs: from the disk cache
+    assert second.finished and builds["n"] == 2  # across runs: from the disk cache
     assert len(list(cache.glob("moving_receptance_*.npy"))) == 2
     # the loads supplied change the forces: blocks at 8e4 N wear less than at 1e5 N, at 30 vs 40 m/s apart
     assert r["wear_mean"][2] < r["wear_mean"][1]

@@ -20,7 +20,7 @@ def test_a_fastsim_run_reports_no_band_shorter_than_its_patch(tmp_path, small_sc
     path.write_text(small_scenario(7, passages=20000, block=10000) + '\n[contact]\nmodel = "fastsim"\n'
                     '[wheel]\nstatic_load_N = 450000.0\nradius_m = 1.4\n')
     result = run(path, tmp_path / backend, backend=backend, quiet=True, plots=False)
-    assert result["finished"]
+    assert result.finished
     params = load_parameters(path)
     shortest = shortest_wavelength(params, [params.wheel.static_load_N])
     with xr.open_dataset(tmp_path / backend / "results.nc") as ds:

@@ -77,7 +77,7 @@ def reference(fmu, tmp_path_factory, small_scenario):
     """The same scenario with the fault off, uninterrupted."""
     folder = tmp_path_factory.mktemp("fault_none")
     result = run(scenario(small_scenario, folder, fmu, "none"), folder / "out", backend="local", quiet=True, plots=False)
-    assert result["finished"] and result["blocks"] == BLOCKS
+    assert result.finished and result.blocks == BLOCKS
     return load(folder / "out")[0]
 
 
@@ -92,7 +92,7 @@ def assert_kept_completed_blocks(out: Path, reference, status: str) -> None:
 
 def assert_resumes_to_reference(out: Path, reference) -> None:
     done = resume(out, quiet=True, plots=False)
-    assert done["finished"] and done["blocks"] == BLOCKS
+    assert done.finished and done.blocks == BLOCKS
     r, status = load(out)
     assert status == "finished"
     for k in ARRAYS:
@@ -121,7 +121,7 @@ def test_a_failed_step_stops_the_run_with_the_fmu_message_and_resumes(kind, fmu,
         run(scenario(small_scenario, tmp_path, fmu, kind, marker), out, backend="local", quiet=True, plots=False)
     assert str(err.value) == fault_message(kind)
     assert (err.value.instance, err.value.status) == ("vehicle", kind)
-    assert err.value.partial["blocks"] == DONE and err.value.partial["passages"] == AT
+    assert err.value.partial.blocks == DONE and err.value.partial.passages == AT
     assert marker.exists()
     assert_kept_completed_blocks(out, reference, f"failed after block {DONE} ({AT:,.0f} passages): {fault_message(kind)}")
     assert (out / "checkpoints" / "latest").read_text() == f"{DONE:08d}"
@@ -139,7 +139,7 @@ def test_a_permanent_fault_stops_the_resumed_run_again_at_the_same_block(fmu, re
     assert str(err.value) == fault_message("discard")
     with pytest.raises(SlaveError) as again:
         resume(out, quiet=True, plots=False)
-    assert str(again.value) == fault_message("discard") and again.value.partial["blocks"] == DONE
+    assert str(again.value) == fault_message("discard") and again.value.partial.blocks == DONE
     assert_kept_completed_blocks(out, reference, f"failed after block {DONE} ({AT:,.0f} passages): {fault_message('discard')}")
 
 
@@ -237,7 +237,7 @@ def test_a_python_slave_raising_in_its_step_stops_the_run_and_resumes(fmu, refer
         run(scenario(small_scenario, tmp_path, fmu, "none"), out, backend="local", quiet=True, plots=False)
     assert calls["raised"] == 1
     message = "contact: fmi2DoStep returned discard: contact: RuntimeError: injected fault"
-    assert str(err.value) == message and err.value.partial["blocks"] == DONE
+    assert str(err.value) == message and err.value.partial.blocks == DONE
     assert_kept_completed_blocks(out, reference, f"failed after block {DONE} ({AT:,.0f} passages): {message}")
     assert_resumes_to_reference(out, reference)  # the patch raises once: the resumed run gets past it
 
@@ -256,11 +256,11 @@ def test_a_slave_failing_while_a_block_is_recorded_leaves_that_block_uncounted(s
     assert calls["raised"] == 1
     message = "store: fmi2GetReal returned error: store: RuntimeError: injected fault"
     assert str(err.value) == message
-    assert err.value.partial["blocks"] == DONE and err.value.partial["passages"] == AT
+    assert err.value.partial.blocks == DONE and err.value.partial.passages == AT
     r, status = load(out)
     assert status == f"failed after block {DONE} ({AT:,.0f} passages): {message}"
     np.testing.assert_array_equal(r["roughness"], reference["roughness"][:DONE + 1])
     assert (out / "checkpoints" / "latest").read_text() == f"{DONE:08d}"
     done = resume(out, quiet=True, plots=False)
-    assert done["finished"]
+    assert done.finished
     np.testing.assert_array_equal(load(out)[0]["roughness"], reference["roughness"])

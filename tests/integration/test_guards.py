@@ -56,7 +56,7 @@ def long_scenario(small_scenario, tmp_path_factory):
 @pytest.fixture(scope="module")
 def uninterrupted(long_scenario, tmp_path_factory):
     out = tmp_path_factory.mktemp("whole")
-    assert run(long_scenario, out, backend="local", quiet=True, plots=False)["finished"]
+    assert run(long_scenario, out, backend="local", quiet=True, plots=False).finished
     return _roughness(out)
 
 
@@ -79,7 +79,7 @@ def test_sigint_stops_after_the_block_checkpoints_and_resumes_to_the_whole_run(f
         assert "interrupted after block" in json.loads(ds.attrs["run_settings"])["status"]
     assert int(latest) == blocks and 100 <= blocks < 1000
     done = resume(out, quiet=True, plots=False)
-    assert done["finished"]
+    assert done.finished
     np.testing.assert_array_equal(_roughness(out), uninterrupted)
 
 
@@ -113,7 +113,7 @@ def test_a_second_run_on_the_same_folder_is_refused_and_a_killed_run_leaves_no_l
         proc.communicate()
     assert proc.returncode == -9
     again = run(long_scenario, out, backend="local", quiet=True, plots=False, max_blocks=2)
-    assert again["blocks"] == 2
+    assert again.blocks == 2
 
 
 def test_a_hanging_component_ends_the_run_keeping_the_completed_blocks(small_scenario, tmp_path):
@@ -137,9 +137,9 @@ def test_a_hanging_component_ends_the_run_keeping_the_completed_blocks(small_sce
     assert f"railrough run --resume {out}" in proc.stderr and "Traceback" not in proc.stderr
     with xr.open_dataset(out / "results.nc") as ds:
         assert ds.sizes["block"] == 3  # the initial state and the two blocks before the hang
-    assert resume(out, quiet=True, plots=False)["finished"]
+    assert resume(out, quiet=True, plots=False).finished
     whole = run(scen, tmp_path / "whole", backend="local", quiet=True, plots=False)
-    assert whole["finished"]
+    assert whole.finished
     np.testing.assert_array_equal(_roughness(out), _roughness(tmp_path / "whole"))
 
 
@@ -202,7 +202,7 @@ def test_a_damaged_checkpoint_is_refused_not_trusted(small_scenario, tmp_path, c
     scen = tmp_path / "s.toml"
     scen.write_text(small_scenario(seed=4))
     out = tmp_path / "o"
-    assert not run(scen, out, backend="local", quiet=True, plots=False, max_blocks=2)["finished"]
+    assert not run(scen, out, backend="local", quiet=True, plots=False, max_blocks=2).finished
     state = out / "checkpoints" / (out / "checkpoints" / "latest").read_text() / "store.state"
     data = bytearray(state.read_bytes())
     data[len(data) // 2] ^= 0x01  # one bit

@@ -54,7 +54,7 @@ def _run(tmp_path, name, extra: str, passages=20000, block=10000):
     scen.write_text(f"[numerics]\ngrid_points = 64\nmin_wavelength_m = {0.6 / 31!r}\n"
                     f"[run]\npassages = {passages}\nblock = {block}\n" + extra)
     result = run(scen, tmp_path / name, backend="local", quiet=True, plots=False)
-    assert result["finished"]
+    assert result.finished
     return result
 
 
@@ -62,7 +62,7 @@ def test_loss_of_contact_is_reported_once_and_the_run_goes_on(tmp_path):
     x = np.arange(64) * 0.6 / 64  # 50 um at 3.75 cm: about 1.07 kHz at 40 m/s, the pinned-pinned resonance
     (tmp_path / "rough.csv").write_text("\n".join(repr(float(v)) for v in 50e-6 * np.sin(2 * np.pi * x / 0.0375)))
     result = _run(tmp_path, "lift", '[run.initial]\nkind = "csv"\nfile = "rough.csv"\n')
-    lost = [n for n in result["notices"] if n.startswith("loss of contact")]
+    lost = [n for n in result.notices if n.startswith("loss of contact")]
     assert len(lost) == 1 and "in block 1" in lost[0] and "lower the speed or the roughness" in lost[0]
     with xr.open_dataset(tmp_path / "lift" / "results.nc") as ds:
         assert ds["loss_of_contact"].values.tolist() == [1, 1, 1]
@@ -71,18 +71,18 @@ def test_loss_of_contact_is_reported_once_and_the_run_goes_on(tmp_path):
 
 def test_saturation_is_reported_from_the_contact(tmp_path):
     result = _run(tmp_path, "slide", "[contact]\ncreepage_long = 0.005\n")
-    assert sum(n.startswith("creepage beyond saturation") for n in result["notices"]) == 1
+    assert sum(n.startswith("creepage beyond saturation") for n in result.notices) == 1
     quiet = _run(tmp_path, "stick", "[contact]\ncreepage_long = 0.002\n")
-    assert not any("saturation" in n for n in quiet["notices"])
+    assert not any("saturation" in n for n in quiet.notices)
 
 
 def test_a_block_too_long_for_the_growth_is_reported(tmp_path):
     rough = '[run.initial]\nkind = "random"\nseed = 3\nlevel_offset_dB = 0.0\n'
     long_blocks = _run(tmp_path, "long", rough, passages=600_000, block=200_000)
-    (said,) = [n for n in long_blocks["notices"] if n.startswith("the wear per passage changed")]
+    (said,) = [n for n in long_blocks.notices if n.startswith("the wear per passage changed")]
     assert "use shorter blocks (run.block)" in said
     short = _run(tmp_path, "short", rough, passages=20_000, block=5_000)
-    assert not any(n.startswith("the wear per passage changed") for n in short["notices"])
+    assert not any(n.startswith("the wear per passage changed") for n in short.notices)
     info = json.loads((tmp_path / "long" / "run.json").read_text())
     assert said in info["notices"]
 
@@ -92,8 +92,8 @@ def test_a_change_of_vehicle_is_not_taken_for_a_block_too_long(tmp_path):
     rough = '[run.initial]\nkind = "random"\nseed = 3\nlevel_offset_dB = 0.0\n'
     mix = '[[run.traffic.mix]]\nshare = 0.5\nspeed_m_s = 20.0\n[[run.traffic.mix]]\nshare = 0.5\nspeed_m_s = 40.0\n'
     result = _run(tmp_path, "mix", rough + mix, passages=20_000, block=2_500)
-    assert not any(n.startswith("the wear per passage changed") for n in result["notices"]), result["notices"]
+    assert not any(n.startswith("the wear per passage changed") for n in result.notices), result.notices
     explicit = '[contact]\nmodel = "carter"\n'  # blocks the explicit Carter wear outgrows within 1.2e6 passages
     long_blocks = _run(tmp_path, "long_mix", rough + mix + explicit, passages=1_200_000, block=200_000)
-    (said,) = [n for n in long_blocks["notices"] if n.startswith("the wear per passage changed")]
+    (said,) = [n for n in long_blocks.notices if n.startswith("the wear per passage changed")]
     assert "use shorter blocks (run.block)" in said  # between blocks of one speed, two blocks apart: still said

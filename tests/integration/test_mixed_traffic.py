@@ -30,7 +30,7 @@ def grow(tmp_path_factory):
         scen.write_text(BASE.format(lam=0.6 / 31, speed=speed, block=block) + (MIX if mix else ""))
         result = run(scen, work / name, backend="local", quiet=True, plots=False,
                      overrides={"operator_cache": str(cache)})
-        assert result["finished"]
+        assert result.finished
         with xr.open_dataset(work / name / "results.nc") as ds:
             return ds["roughness"].values[-1].copy(), ds["speed_m_s"].values[1:].copy()
 

@@ -24,7 +24,7 @@ def out(small_scenario, tmp_path_factory):
     text += '\n[run.noise]\nwheel_roughness = "csv"\nwheel_roughness_file = "wheel.csv"\n'
     text += "\n[wheel]\nstatic_load_N = 73150.0\n"
     (directory / "s.toml").write_text(text)
-    assert run(directory / "s.toml", directory / "run", backend="local", quiet=True, plots=True)["finished"]
+    assert run(directory / "s.toml", directory / "run", backend="local", quiet=True, plots=True).finished
     return directory / "run"
 
 

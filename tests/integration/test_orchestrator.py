@@ -51,9 +51,9 @@ def reference(scenario, fmu_dir, tmp_path_factory):
 
 def test_fmu_backend_equals_local_backend(reference, scenario, tmp_path):
     out, result = reference
-    assert result["finished"] and result["blocks"] == 3 and result["passages"] == 30000.0
+    assert result.finished and result.blocks == 3 and result.passages == 30000.0
     local = run(scenario, tmp_path, backend="local", quiet=True, plots=False)
-    assert local["finished"]
+    assert local.finished
     a, attrs = load(out)
     b, _ = load(tmp_path)
     assert_same(a, b)
@@ -86,7 +86,7 @@ def test_jacobi_differs_and_matches_across_backends(scenario, fmu_dir, reference
     a = run(scenario, tmp_path / "f", backend="fmu", fmu_dir=fmu_dir, quiet=True, plots=False,
             overrides={"algorithm": "jacobi"})
     b = run(scenario, tmp_path / "l", backend="local", quiet=True, plots=False, overrides={"algorithm": "jacobi"})
-    assert a["finished"] and b["finished"]
+    assert a.finished and b.finished
     ja, _ = load(tmp_path / "f")
     jb, _ = load(tmp_path / "l")
     assert_same(ja, jb)
@@ -98,10 +98,10 @@ def test_jacobi_differs_and_matches_across_backends(scenario, fmu_dir, reference
 @pytest.mark.parametrize("backend", ["local", "fmu"])
 def test_interrupted_and_resumed_equals_uninterrupted(backend, scenario, fmu_dir, reference, tmp_path):
     first = run(scenario, tmp_path, backend=backend, fmu_dir=fmu_dir, quiet=True, plots=False, max_blocks=2)
-    assert not first["finished"] and first["blocks"] == 2
+    assert not first.finished and first.blocks == 2
     assert not (tmp_path / "results.nc").exists()
     done = resume(tmp_path, quiet=True, plots=False)
-    assert done["finished"] and done["blocks"] == 3
+    assert done.finished and done.blocks == 3
     a, _ = load(tmp_path)
     b, _ = load(reference[0])
     assert_same(a, b)
@@ -128,7 +128,7 @@ def test_resume_after_kill(scenario, fmu_dir, reference, tmp_path):
     assert proc.returncode == -9, proc.stderr
     assert (tmp_path / "checkpoints" / "latest").read_text() == "00000002"
     done = resume(tmp_path, quiet=True, plots=False)
-    assert done["finished"]
+    assert done.finished
     a, _ = load(tmp_path)
     b, _ = load(reference[0])
     assert_same(a, b)
@@ -148,7 +148,7 @@ def test_exported_ssp_runs_to_the_same_result(scenario, reference, tmp_path):
     for backend in ("fmu", "local"):
         out = tmp_path / backend
         result = run(ssp, out, backend=backend, quiet=True, plots=False)
-        assert result["finished"]
+        assert result.finished
         a, _ = load(out)
         assert_same(a, b)
 
@@ -160,13 +160,13 @@ def test_adaptive_blocks_limit_the_profile_change(scenario, reference, tmp_path)
     limit = float(np.max(np.abs(ref["roughness"][1] - ref["roughness"][0]))) / 3
     result = run(scenario, tmp_path, backend="local", quiet=True, plots=True,
                  overrides={"adaptive": True, "max_change_m": limit, "block": 20000.0})
-    assert result["finished"] and result["passages"] == 30000.0
+    assert result.finished and result.passages == 30000.0
     with xr.open_dataset(tmp_path / "results.nc") as ds:
         change = ds["max_change"].values[1:]
         sizes = ds["block_size"].values[1:]
     assert np.all(change <= 1.5 * limit)
     assert sizes.sum() == pytest.approx(30000.0, rel=1e-12)
-    assert result["rejected_blocks"] >= 1  # the first 20000-passage block was too large
+    assert result.rejected_blocks >= 1  # the first 20000-passage block was too large
     assert 5 <= sizes.size <= 40
     assert (tmp_path / "profiles.png").stat().st_size > 1000 and (tmp_path / "spectra.png").exists()
     assert (tmp_path / "report.png").stat().st_size > 10_000
@@ -184,7 +184,7 @@ def test_adaptive_blocks_take_a_change_small_against_the_profile(scenario, refer
     result = run(scenario, tmp_path, backend="local", quiet=True, plots=False,
                  overrides={"adaptive": True, "max_change_m": limit, "max_relative_change": relative,
                             "block": 20000.0})
-    assert result["finished"] and result["passages"] == 30000.0
+    assert result.finished and result.passages == 30000.0
     with xr.open_dataset(tmp_path / "results.nc") as ds:
         change = ds["max_change"].values[1:]
         sizes = ds["block_size"].values[1:]
@@ -192,7 +192,7 @@ def test_adaptive_blocks_take_a_change_small_against_the_profile(scenario, refer
     allowed = np.maximum(limit, relative * heights)
     assert np.all(change <= 1.5 * allowed)
     assert np.all(change > 1.5 * limit)  # every block the relative limit's, none the absolute one's
-    assert result["rejected_blocks"] >= 1 and 3 <= sizes.size <= 20
+    assert result.rejected_blocks >= 1 and 3 <= sizes.size <= 20
     assert sizes.sum() == pytest.approx(30000.0, rel=1e-12)
 
 
@@ -232,7 +232,7 @@ def test_two_wheels_local_run(tmp_path, scenario_text):
     scen.write_text(scenario_text.replace("[run]", "[operation]\nwheel_offsets_m = [0.0, 2.5]\n\n[run]")
                     .replace("passages = 30000", "passages = 20000"))
     result = run(scen, tmp_path / "o", backend="local", quiet=True, plots=False)
-    assert result["finished"]
+    assert result.finished
     with xr.open_dataset(tmp_path / "o" / "results.nc") as ds:
         assert ds.attrs["track.operation.wheel_offsets_m[2]"] == 2.5
         assert ds["roughness"].shape == (3, N)
@@ -341,13 +341,13 @@ def test_resume_from_an_older_checkpoint(scenario, tmp_path):
     """Checkpoints every 2 blocks, interrupted after 3 of 4: block 3 is recomputed identically."""
     overrides = {"checkpoint_every": 2, "block": 7500.0}
     whole = run(scenario, tmp_path / "u", backend="local", quiet=True, plots=False, overrides=overrides)
-    assert whole["finished"] and whole["blocks"] == 4
+    assert whole.finished and whole.blocks == 4
     first = run(scenario, tmp_path / "i", backend="local", quiet=True, plots=False, max_blocks=3,
                 overrides=overrides)
-    assert first["blocks"] == 3 and not first["finished"]
+    assert first.blocks == 3 and not first.finished
     assert (tmp_path / "i" / "checkpoints" / "latest").read_text() == "00000002"
     done = resume(tmp_path / "i", quiet=True, plots=False)
-    assert done["finished"]
+    assert done.finished
     a, _ = load(tmp_path / "i")
     b, _ = load(tmp_path / "u")
     assert_same(a, b)

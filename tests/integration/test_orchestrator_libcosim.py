@@ -23,7 +23,7 @@ def test_libcosim_runs_the_exported_ssp_like_the_jacobi_master(tmp_path, scenari
     scenario.write_text(scenario_text)
     ssp = export_ssp(scenario, tmp_path / "system.ssp")
     result = run(ssp, tmp_path / "jacobi", backend="fmu", quiet=True, plots=False)
-    assert result["finished"]
+    assert result.finished
     with xr.open_dataset(tmp_path / "jacobi" / "results.nc") as ds:
         mine = ds["roughness"].values.copy()
     theirs = libcosim_roughness(ssp, 10_000, 3)

@@ -53,7 +53,7 @@ def out(small_scenario, tmp_path_factory):
     scenario = directory / "small.toml"
     scenario.write_text(small_scenario(seed=5, passages=20000))
     result = run(scenario, directory / "run", backend="local", quiet=True, plots=True)
-    assert result["finished"]
+    assert result.finished
     return directory / "run"
 
 
@@ -201,7 +201,7 @@ def test_a_new_run_removes_the_plots_of_an_earlier_one(small_scenario, tmp_path)
     for name in results.PLOTS:
         (tmp_path / "o").mkdir(exist_ok=True)
         (tmp_path / "o" / name).write_bytes(b"an earlier run")
-    assert run(scenario, tmp_path / "o", backend="local", quiet=True, plots=False)["finished"]
+    assert run(scenario, tmp_path / "o", backend="local", quiet=True, plots=False).finished
     assert not any((tmp_path / "o" / name).exists() for name in results.PLOTS)
     assert (tmp_path / "o" / "summary.csv").exists()
 
@@ -392,7 +392,7 @@ def test_a_smooth_initial_rail_has_no_legend_entry_without_a_line(small_scenario
     scenario = tmp_path / "s.toml"
     scenario.write_text(small_scenario(seed=1).replace('kind = "random"', 'kind = "smooth"'))
     out = tmp_path / "o"
-    assert run(scenario, out, backend="local", quiet=True, plots=False)["finished"]
+    assert run(scenario, out, backend="local", quiet=True, plots=False).finished
     with xr.open_dataset(out / "results.nc") as ds:
         fig = report_of(out, ds)
     try:

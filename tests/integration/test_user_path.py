@@ -234,7 +234,7 @@ def test_a_run_folder_is_bounded_in_the_blocks_run(small_scenario, tmp_path):
         scen = tmp_path / f"s{blocks}.toml"
         scen.write_text(small_scenario(seed=2, passages=blocks * 250.0, block=250.0, record_blocks=10))
         out = tmp_path / f"o{blocks}"
-        assert run(scen, out, backend="local", quiet=True, plots=False)["finished"]
+        assert run(scen, out, backend="local", quiet=True, plots=False).finished
         with xr.open_dataset(out / "results.nc") as ds:
             assert ds["block"].values.tolist() == list(range(0, blocks + 1, blocks // 10))
             assert ds["passages"].values.tolist() == [250.0 * b for b in range(0, blocks + 1, blocks // 10)]
@@ -271,14 +271,14 @@ def test_an_interrupted_run_with_a_record_budget_ends_with_the_state_it_reached_
     scen = tmp_path / "s.toml"
     scen.write_text(small_scenario(seed=2, passages=40 * 250.0, block=250.0, record_blocks=4))
     whole = tmp_path / "whole"
-    assert run(scen, whole, backend="local", quiet=True, plots=False)["finished"]
+    assert run(scen, whole, backend="local", quiet=True, plots=False).finished
     out = tmp_path / "o"
     with monkeypatch.context() as m:
         m.setattr(runner, "stop_signals", lambda *a, **k: _StopAfter(13))
-        assert run(scen, out, backend="local", quiet=True, plots=False)["interrupted"] == "SIGINT"
+        assert run(scen, out, backend="local", quiet=True, plots=False).interrupted == "SIGINT"
     with xr.open_dataset(out / "results.nc") as ds:
         assert ds["block"].values.tolist() == [0, 10, 13]  # the kept block and the one the run reached
-    assert resume(out, quiet=True, plots=False)["finished"]
+    assert resume(out, quiet=True, plots=False).finished
     with xr.open_dataset(out / "results.nc") as a, xr.open_dataset(whole / "results.nc") as b:
         assert a["block"].values.tolist() == [0, 10, 20, 30, 40]
         for name in ("roughness", "wear", "band_level", "passages", "block"):

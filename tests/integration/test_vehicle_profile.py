@@ -58,7 +58,7 @@ def test_each_block_wears_with_the_vehicle_s_creepage_profile(profile_vehicle, s
 
     out = tmp_path / "o"
     result = run(_scenario(small_scenario, profile_vehicle, tmp_path), out, backend="local", quiet=True, plots=False)
-    assert result["finished"]
+    assert result.finished
     with xr.open_dataset(out / "results.nc") as ds:
         r = {k: ds[k].values.copy() for k in ("roughness", "wear", "creepage_long")}
     params = load_scenario(None, {"numerics.grid_points": SMALL, "numerics.min_wavelength_m": 0.6 / 31,

@@ -77,7 +77,7 @@ def _run_matches_the_components(tmp_path, backend, fastsim=False):
 
     scenario = _scenario(tmp_path, fastsim)
     result = run(scenario, tmp_path / "out", backend=backend, quiet=True, plots=False)
-    assert result["finished"]
+    assert result.finished
     with xr.open_dataset(tmp_path / "out" / "results.nc") as ds:
         for name, values in _columns(fastsim).items():
             np.testing.assert_array_equal(ds[name].values[1], values, err_msg=name)

@@ -18,7 +18,7 @@ def _run(tmp_path, small_scenario, name, extra="", **run_settings):
     path.write_text(small_scenario(5, passages=30000, block=10000, **run_settings) + extra)
     out = tmp_path / name
     result = run(path, out, backend="local", quiet=True, plots=False)
-    assert result["finished"]
+    assert result.finished
     with xr.open_dataset(out / "results.nc") as ds:
         return ds["roughness"].values.copy(), ds["loop_evaluations"].values.copy()
 

@@ -83,25 +83,25 @@ def _option_problems(args) -> list[str]:
             for p in check(key, getattr(args, dest), option)]
 
 
-def summary(result: dict) -> list[str]:
-    """The lines that close a run: what it did, its final state in rounded figures, the files it wrote."""
-    done = "finished" if result.get("finished") else "stopped"
-    lines = [f"{done}: {result['passages']:,.0f} passages in {result['blocks']} blocks, "
-             f"{result['wall_time_s']:.1f} s ({result['setup_time_s']:.1f} s set-up)"]
+def summary(result) -> list[str]:
+    """The lines that close a run (a :class:`~railrough.orchestrator.app.runner.RunResult`): what it did, its
+    final state in rounded figures, the files it wrote."""
+    done = "finished" if result.finished else "stopped"
+    lines = [f"{done}: {result.passages:,.0f} passages in {result.blocks} blocks, "
+             f"{result.wall_time_s:.1f} s ({result.setup_time_s:.1f} s set-up)"]
     state = []
-    if math.isfinite(result.get("rms_m", math.nan)):
-        state.append(f"rms roughness {result['rms_m'] * 1e6:.3g} µm")
-    worst = result.get("max_exceedance_dB", math.nan)
+    if math.isfinite(result.rms_m):
+        state.append(f"rms roughness {result.rms_m * 1e6:.3g} µm")
+    worst = result.max_exceedance_dB
     if math.isfinite(worst):
         side = "above" if worst > 0 else "under"
-        state.append(f"worst band {result['max_exceedance_band_cm']:g} cm, {abs(worst):.1f} dB {side} the "
+        state.append(f"worst band {result.max_exceedance_band_cm:g} cm, {abs(worst):.1f} dB {side} the "
                      "ISO 3095 limit")
     if state:
         lines.append("final state: " + "; ".join(state))
-    files = result.get("files", [])
-    if files:
-        folder = Path(files[0]).parent
-        lines.append(f"wrote in {folder}: " + ", ".join(Path(f).name for f in files))
+    if result.files:
+        folder = Path(result.files[0]).parent
+        lines.append(f"wrote in {folder}: " + ", ".join(Path(f).name for f in result.files))
     return lines
 
 
@@ -131,8 +131,8 @@ def run(args) -> int:
             return 2
         result = resume(args.resume, quiet=args.quiet, max_blocks=args.stop_after, plots=not args.no_plots,
                         passages=args.passages)
-        if result.get("nothing_to_resume"):
-            say(f"--resume {shown(args.resume)}: the run finished at {result['passages']:,.0f} passages; "
+        if result.nothing_to_resume:
+            say(f"--resume {shown(args.resume)}: the run finished at {result.passages:,.0f} passages; "
                 "nothing to resume (give --passages with a larger total to continue it)")
             return 0
     else:
@@ -140,14 +140,14 @@ def run(args) -> int:
         result = run_system(args.source, args.out or "out/run", backend=args.backend or "fmu", fmu_dir=args.fmus,
                             overrides=overrides, quiet=args.quiet, max_blocks=args.stop_after,
                             plots=not args.no_plots, observe=args.observe)
-    if result.get("interrupted"):
-        say(f"interrupted ({result['interrupted']}) after block {result['blocks']} "
-            f"({result['passages']:,.0f} passages): the results so far are in {result['results']}; "
-            f"continue with: railrough run --resume {shown(result['directory'])}")
+    if result.interrupted:
+        say(f"interrupted ({result.interrupted}) after block {result.blocks} "
+            f"({result.passages:,.0f} passages): the results so far are in {result.results}; "
+            f"continue with: railrough run --resume {shown(result.directory)}")
         return INTERRUPTED
     if args.json:
-        print(json.dumps(result, indent=2))
+        print(json.dumps(result.as_dict(), indent=2))
     elif not args.quiet:
         for line in summary(result):
             say(line)
-    return 0 if result.get("finished") or args.stop_after else 1
+    return 0 if result.finished or args.stop_after else 1
