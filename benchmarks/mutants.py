@@ -513,7 +513,12 @@ MUTANTS = (
     Mutant("the results write the cell's layout one bay late", "orchestrator/app/results.py",
            "        define(ds, name, (\"bay\",), unit, long_name)[:] = layout[name]",
            "        define(ds, name, (\"bay\",), unit, long_name)[:] = np.roll(layout[name], 1)",
-           ("tests/integration/test_cell_runs.py",)),)
+           ("tests/integration/test_cell_runs.py",)),
+    Mutant("a number's problem names the range of the parameter's text, not of its bounds",
+           "components/config/parameter_table.py",
+           "            return [Problem(f\"{label} = {value!r}: {text}\", label, value, interval)]",
+           "            return [Problem(f\"{label} = {value!r}: {text}\", label, value, None)]",
+           ("tests/unit/test_problems.py",)),)
 
 
 def _copy(dest: Path) -> None:

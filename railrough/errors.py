@@ -12,7 +12,7 @@ and it imports nothing.
 
 from __future__ import annotations
 
-__all__ = ["RailroughError", "problems_of"]
+__all__ = ["RailroughError", "Problem", "problems_of"]
 
 
 class RailroughError(Exception):
@@ -31,6 +31,25 @@ class RailroughError(Exception):
     """
 
     lead = ""
+
+
+class Problem(str):
+    """One problem's line, and what it is about: the parameter (or input) it names, the value refused and
+    what is allowed (a range ``[1e6, 1e11]``, choices, a kind of value).
+
+    A ``str``, so that every caller that prints, joins or compares problems keeps doing so; a caller that
+    needs the parts reads :attr:`parameter`, :attr:`value` and :attr:`allowed` (None where the check has
+    none to give).
+    """
+
+    parameter: str | None
+    value: object
+    allowed: str | None
+
+    def __new__(cls, text: str, parameter: str | None = None, value: object = None, allowed: str | None = None):
+        self = super().__new__(cls, text)
+        self.parameter, self.value, self.allowed = parameter, value, allowed
+        return self
 
 
 def problems_of(error: BaseException) -> list[str]:

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from itertools import groupby
 from typing import Any, Iterable
 
+from ...errors import Problem
 from . import signal_table as _signals
 
 __all__ = [
@@ -175,24 +176,29 @@ class Declaration:
         return "any text"
 
     def check(self, value: Any, label: str | None = None) -> list[str]:
-        """Problems of ``value`` for this setting (empty if allowed); each names the key."""
+        """Problems of ``value`` for this setting (empty if allowed); each names the key and is a
+        :class:`~railrough.errors.Problem` (the key, the value, what is allowed)."""
         label = label or self.key
         kind = self.kind
+
+        def problem(text: str, allowed: str | None = None) -> list[str]:
+            return [Problem(f"{label} = {value!r}: {text}", label, value, allowed)]
+
         if kind in ("real", "integer"):
             return self._check_number(label, value)
         if kind == "boolean":
-            return [] if isinstance(value, bool) else [
-                f"{label} = {value!r}: expected true or false, got {type(value).__name__}"]
+            return [] if isinstance(value, bool) else problem(
+                f"expected true or false, got {type(value).__name__}", "true or false")
         if kind == "choice":
             if not isinstance(value, str) or value not in self.choices:
-                return [f"{label} = {value!r}: must be one of {', '.join(self.choices)}"]
+                return problem(f"must be one of {', '.join(self.choices)}", ", ".join(self.choices))
             return []
         if kind in ("text", "path", "folder"):
-            return [] if isinstance(value, str) else [
-                f"{label} = {value!r}: expected a text, got {type(value).__name__}"]
+            return [] if isinstance(value, str) else problem(f"expected a text, got {type(value).__name__}",
+                                                             "a text")
         if kind == "names":
             if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-                return [f"{label} = {value!r}: expected a list of names"]
+                return problem("expected a list of names", "a list of names")
             return []
         if kind == "mix":
             return _check_mix(label, value)
@@ -200,7 +206,7 @@ class Declaration:
             return _check_components(label, value)
         if kind == "reals":
             if not isinstance(value, list) or not (value or self.empty):
-                return [f"{label} = {value!r}: expected a non-empty list of numbers in {self.unit}"]
+                return problem(f"expected a non-empty list of numbers in {self.unit}", self.range_text())
             problems: list[str] = []
             for i, v in enumerate(value):
                 problems += self._check_number(f"{label}[{i}]", v, "real")
@@ -213,18 +219,22 @@ class Declaration:
 
     def _check_number(self, label: str, value: Any, kind: str | None = None) -> list[str]:
         kind = kind or self.kind
+        interval = self.range_text().removeprefix("each in ").partition(", or empty")[0]
+
+        def problem(text: str) -> list[str]:
+            return [Problem(f"{label} = {value!r}: {text}", label, value, interval)]
+
         if kind == "integer":
             if isinstance(value, bool) or not isinstance(value, int):
-                return [f"{label} = {value!r}: expected an integer, got {type(value).__name__}"]
+                return problem(f"expected an integer, got {type(value).__name__}")
         elif isinstance(value, bool) or not isinstance(value, (int, float)):
-            return [f"{label} = {value!r}: expected a number, got {type(value).__name__}"]
+            return problem(f"expected a number, got {type(value).__name__}")
         lo, hi, lo_open, hi_open = self.bounds()
         v = float(value)
-        interval = self.range_text().removeprefix("each in ").partition(", or empty")[0]
         if not math.isfinite(v):
-            return [f"{label} = {value!r}: must be finite, allowed range {interval}"]
+            return problem(f"must be finite, allowed range {interval}")
         if (v <= lo if lo_open else v < lo) or (v >= hi if hi_open else v > hi):
-            return [f"{label} = {value!r}: outside the allowed range {interval}"]
+            return problem(f"outside the allowed range {interval}")
         return []
 
     def convert(self, value: Any) -> Any:
