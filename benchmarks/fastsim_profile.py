@@ -74,7 +74,7 @@ def main() -> int:
         we = ellipse_wear(params, F[0], r, CREEPAGES[0][0], CREEPAGES[1][0], CREEPAGES[2][0], SPEED)
         if we is None:
             print(f"   {name:22s}  no ellipse (1/R_eff <= 0); on the profile: mean {wp.mean():.3e} m, "
-                  f"max / min {wp.max() / max(wp.min(), 1e-300):.3g}")
+                  f"max / mean {wp.max() / wp.mean():.3g}, min / max {wp.min() / wp.max():+.3g} (the cut's ringing)")
             continue
         print(f"   {name:22s}  {wp.mean() / we.mean() - 1:+.4f}           {np.abs(wp - we).max() / we.mean():.4f}")
 

@@ -52,8 +52,10 @@ from .hertz import hertz_ellipse
 
 __all__ = ["ProfileFastsim", "Foundation", "foundation", "approach", "profile_fastsim"]
 
-#: bisection steps for the approach (the bracket shrinks by 2^-60: round-off)
+#: Newton steps for the approach at most (about 10 from the bracket), and the step that ends them, relative
+#: to the smooth rail's approach
 APPROACH_STEPS = 60
+APPROACH_TOLERANCE = 1e-13
 
 
 @dataclass(frozen=True)
@@ -96,25 +98,31 @@ def foundation(force, wheel_radius, transverse_radius, e_star) -> Foundation:
 def approach(gap, force, found: Foundation, dx) -> np.ndarray:
     """The approach delta [m] per row of ``gap`` (K, n) [m] that carries ``force`` (K,) [N].
 
-    ``gap`` is the centre line's separation z(x, 0) at the centres of elements of length ``dx``.
+    ``gap`` is the centre line's separation z(x, 0) at the centres of elements of length ``dx``.  The load
+    ``sum (delta - z)_+^(3/2)`` is convex and increasing in delta: Newton's steps from a delta above the root
+    stay above it and converge (by a third of the distance while the load is a power of it, quadratically
+    near the root).
     """
     target = np.asarray(force, dtype=float) / (found.force_factor() * dx)
     lo = gap.min(axis=1)
 
     def load(delta):
-        return (np.clip(delta[:, None] - gap, 0.0, None) ** 1.5).sum(axis=1)
+        c = np.clip(delta[:, None] - gap, 0.0, None)
+        root = np.sqrt(c)
+        return (c * root).sum(axis=1), 1.5 * root.sum(axis=1)
 
-    hi = lo + found.delta0
-    short = load(hi) < target
+    delta = lo + found.delta0
+    short = load(delta)[0] < target
     while short.any():
-        hi = np.where(short, lo + 2.0 * (hi - lo), hi)
-        short = load(hi) < target
+        delta = np.where(short, lo + 2.0 * (delta - lo), delta)
+        short = load(delta)[0] < target
     for _ in range(APPROACH_STEPS):
-        mid = 0.5 * (lo + hi)
-        above = load(mid) >= target
-        hi = np.where(above, mid, hi)
-        lo = np.where(above, lo, mid)
-    return 0.5 * (lo + hi)
+        value, slope = load(delta)
+        step = (value - target) / slope
+        delta = delta - step
+        if np.all(np.abs(step) <= APPROACH_TOLERANCE * found.delta0):
+            break
+    return delta
 
 
 @dataclass(frozen=True)
