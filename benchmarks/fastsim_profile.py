@@ -9,6 +9,8 @@
    difference over the mean; then a 4 cm harmonic of 100 um, where no ellipse exists (1/R_eff < 0).
 2. The same wear against the elements per static half-length (20, 40, 80: the default 40).
 3. The cost of one passage (600 positions), FASTSIM on the profile against the ellipse.
+4. The wear's response to a harmonic of 0.1 um at 2 cm (constant force 100 kN, the harmonic's wear per
+   unit roughness) on 600, 900 and 1200 points, in partial slip (xi = 1e-3) and in full slip (2e-2).
 
     python benchmarks/fastsim_profile.py
 """
@@ -105,6 +107,20 @@ def main() -> int:
     tp = best(lambda: passage_wear(params, F, r, *CREEPAGES, model="fastsim", speed=SPEED))
     te = best(lambda: ellipse_wear(params, F[0], r, CREEPAGES[0][0], CREEPAGES[1][0], CREEPAGES[2][0], SPEED))
     print(f"   on the profile {tp * 1e3:.1f} ms, on the ellipse {te * 1e3:.1f} ms: ratio {tp / te:.2f}")
+
+    print("\n4. the wear's response to 0.1 um at 2 cm (harmonic 30, 100 kN): Re, Im per unit roughness")
+    for xi in (1e-3, 2e-2):
+        cells = []
+        for points in (600, 900, 1200):
+            q = params.replace(**{"numerics.grid_points": points})
+            xq = np.arange(points) * L / points
+            Fq = np.full((1, points), 1e5)
+            r = 1e-7 * np.cos(2 * np.pi * 30 * xq / L)
+            w0 = passage_wear(q, Fq, np.zeros(points), [xi], [0.0], [0.0], speed=SPEED)
+            w1 = passage_wear(q, Fq, r, [xi], [0.0], [0.0], speed=SPEED)
+            R = np.fft.rfft(w1 - w0)[30] / np.fft.rfft(r)[30]
+            cells.append(f"{points}: {R.real:+.3e} {R.imag:+.3e}")
+        print(f"   xi = {xi:g}: " + "; ".join(cells))
     return 0
 
 
