@@ -109,18 +109,26 @@ def main() -> int:
     print(f"   on the profile {tp * 1e3:.1f} ms, on the ellipse {te * 1e3:.1f} ms: ratio {tp / te:.2f}")
 
     print("\n4. the wear's response to 0.1 um at 2 cm (harmonic 30, 100 kN): Re, Im per unit roughness")
+
+    def response(points, xi):
+        q = params.replace(**{"numerics.grid_points": points})
+        xq = np.arange(points) * L / points
+        Fq = np.full((1, points), 1e5)
+        r = 1e-7 * np.cos(2 * np.pi * 30 * xq / L)
+        w0 = passage_wear(q, Fq, np.zeros(points), [xi], [0.0], [0.0], speed=SPEED)
+        w1 = passage_wear(q, Fq, r, [xi], [0.0], [0.0], speed=SPEED)
+        R = np.fft.rfft(w1 - w0)[30] / np.fft.rfft(r)[30]
+        return f"{R.real:+.3e} {R.imag:+.3e}"
+
     for xi in (1e-3, 2e-2):
-        cells = []
-        for points in (600, 900, 1200):
-            q = params.replace(**{"numerics.grid_points": points})
-            xq = np.arange(points) * L / points
-            Fq = np.full((1, points), 1e5)
-            r = 1e-7 * np.cos(2 * np.pi * 30 * xq / L)
-            w0 = passage_wear(q, Fq, np.zeros(points), [xi], [0.0], [0.0], speed=SPEED)
-            w1 = passage_wear(q, Fq, r, [xi], [0.0], [0.0], speed=SPEED)
-            R = np.fft.rfft(w1 - w0)[30] / np.fft.rfft(r)[30]
-            cells.append(f"{points}: {R.real:+.3e} {R.imag:+.3e}")
-        print(f"   xi = {xi:g}: " + "; ".join(cells))
+        print(f"   xi = {xi:g}: " + "; ".join(f"{points}: {response(points, xi)}" for points in (600, 900, 1200)))
+    try:
+        for ppa, grids in ((40, (600,)), (80, (600,)), (160, (600, 1200)), (320, (600,))):
+            wear_module.FASTSIM_POINTS_PER_HALF_LENGTH = ppa
+            print(f"   xi = 0.001, {ppa} elements per half-length: "
+                  + "; ".join(f"{points}: {response(points, 1e-3)}" for points in grids))
+    finally:
+        wear_module.FASTSIM_POINTS_PER_HALF_LENGTH = keep
     return 0
 
 
