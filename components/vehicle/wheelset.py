@@ -40,11 +40,14 @@ import numpy as np
 from scipy.sparse.linalg import LinearOperator, gmres
 
 from ...errors import RailroughError
+from ..config import parameter_table as _table
 from ..contact.wear import ALONG_MODELS, creep_slope, passage_contact
 
 __all__ = ["Wheelset", "WheelsetError", "OPPOSITE", "creepage_gain", "creepage_fluctuation", "closed_loop",
            "LoopResult", "WheelsetPassage", "loop_passage", "wheelset_passage", "wheel_gains"]
 
+#: The largest creepage a contact takes (the parameter table's range of contact.creepage_long).
+MAX_CREEPAGE = float(_table.by_key("contact.creepage_long").bounds()[1])
 #: The loop's last change that still closes it when its steps stall, as a part of the largest creepage
 #: (:func:`closed_loop`): the wear per passage then errs by about twice that part.
 STALL = 1e-3
@@ -355,13 +358,15 @@ def loop_passage(params, force, roughness, creepage_long, creepage_lat, spin, ga
     iterations = np.ones(W, dtype=int)
 
     def traction(w, x):
-        return passage_contact(params, F[w:w + 1], roughness, x[None, :], lat[w:w + 1], sp[w:w + 1], model,
-                               V, loads[w:w + 1], wear=False).traction[0]
+        # a step of the loop may overshoot the creepages a contact takes (|xi| <= 1): beyond them the patch
+        # slides whole, and the force is the one at their end
+        return passage_contact(params, F[w:w + 1], roughness, np.clip(x, -MAX_CREEPAGE, MAX_CREEPAGE)[None, :],
+                               lat[w:w + 1], sp[w:w + 1], model, V, loads[w:w + 1], wear=False).traction[0]
 
     for w in range(W):
         if np.any(G[w]):
             loop = closed_loop(lambda x, w=w: traction(w, x), G[w], base[w], N, tol=tol)
-            base[w], iterations[w] = loop.creepage, loop.iterations
+            base[w], iterations[w] = np.clip(loop.creepage, -MAX_CREEPAGE, MAX_CREEPAGE), loop.iterations
     result = passage_contact(params, F, roughness, base, lat, sp, model, V, loads)
     return WheelsetPassage(result.wear, base, result.traction, iterations)
 

@@ -307,3 +307,26 @@ def test_each_wheel_s_gains_are_those_of_its_own_load_and_creepage():
     assert abs(G[0, n] - G[1, n]) > 1e-9 * abs(G[0, n])  # the wheels' own (beyond round-off), not one for both
     same = wheel_gains(params, WS, "same", V, loads, xi, N)
     np.testing.assert_array_equal(same[0], same[1])  # no damper: the same wheelset's gains for both
+
+
+def test_a_loop_whose_steps_overshoot_the_contacts_creepages_never_hands_them_to_the_contact():
+    """Gains ten thousand times a wheelset's on a sliding patch (no damping): the loop's steps leave the
+    creepages a contact takes (|xi| <= 1: one of -4.3 in the first step); the contact gets the force at the
+    range's end there, and the loop says in one line that it did not converge, not a contact refusing an
+    input (that was the torsion study's failure on a very rough rail, a creepage of -1.13)."""
+    from railrough.components.config.scenario import load_parameters
+    from railrough.components.vehicle.wheelset import WheelsetError, loop_passage
+
+    params = load_parameters(None, {"numerics.grid_points": 300})
+    N, L = params.period_points, params.period_m
+    x = np.arange(N) * L / N
+    r = 3e-6 * np.sin(2 * np.pi * 9 * x / L)
+    force = 1e5 * (1 + 0.5 * np.sin(2 * np.pi * 3 * x / L + 0.4))
+    gains = np.zeros((1, N // 2 + 1), dtype=complex)
+    gains[0, 1:6] = 3e-4 * np.exp(1j * np.linspace(0.3, 1.5, 5))
+    with pytest.raises(WheelsetError, match="did not converge"):
+        loop_passage(params, force[None, :], r, [0.01], [0.0], [0.0], gains)  # 1 %: the patch slides
+    # the same loop on a wheelset a hundred times stiffer converges, inside the range
+    res = loop_passage(params, force[None, :], r, [0.01], [0.0], [0.0], gains / 100)
+    assert np.all(np.abs(res.creepage) <= 1.0) and np.abs(res.creepage - 0.01).max() > 1e-3
+    assert np.all(np.isfinite(res.wear)) and res.wear.max() > 0

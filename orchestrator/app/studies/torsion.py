@@ -37,7 +37,7 @@ import numpy as np
 from railrough.components.config.parameters import apply_dotted
 from railrough.components.config.scenario import toml_text
 from railrough.components.track.interaction import WheelTrackInteraction
-from railrough.components.vehicle.wheelset import Wheelset, wheelset_passage
+from railrough.components.vehicle.wheelset import Wheelset, WheelsetError, wheelset_passage
 
 from ..paper.output import save_csv
 from ..style import PAGE, pyplot, save_png
@@ -84,10 +84,13 @@ def fluctuation(params, roughness: np.ndarray, creepage: float, speed: float, wa
                 track: WheelTrackInteraction | None = None) -> float:
     """The driven wheelset's creepage fluctuation at ``wavelength`` on the profile ``roughness``: the harmonic's
     amplitude over the mean creepage (the loop solved under the track's forces for that profile; ``track``:
-    the interaction at ``speed``, built here if not given)."""
+    the interaction at ``speed``, built here if not given); NaN where the loop does not close there."""
     p = params.replace(**{**DRIVE, "operation.speed_m_s": speed, "contact.creepage_long": creepage})
     force = np.maximum((track or WheelTrackInteraction(p)).solve(roughness).force, 0.0)
-    res = wheelset_passage(p, force, roughness, [creepage], [0.0], [0.0], Wheelset.of(p), "smooth")
+    try:
+        res = wheelset_passage(p, force, roughness, [creepage], [0.0], [0.0], Wheelset.of(p), "smooth")
+    except WheelsetError:
+        return float("nan")  # the loop does not close on that profile (a rail past the model's validity)
     n = int(round(p.period_m / wavelength))
     spectrum = np.fft.rfft(res.creepage[0]) / res.creepage.shape[1]
     return float(2.0 * abs(spectrum[n]) / abs(creepage)) if 0 < n < spectrum.size else float("nan")
