@@ -530,7 +530,7 @@ def _copy(dest: Path) -> None:
 
 
 def _pytest(copy: Path, tests: list[str], timeout: float) -> tuple[bool, str]:
-    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-n", "0", "-p", "no:cacheprovider", *tests]
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests]
     try:
         proc = subprocess.run(cmd, cwd=copy, capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
