@@ -189,7 +189,14 @@ def test_a_sweep_stopped_by_a_signal_says_how_to_resume(small_scenario, tmp_path
         while not list(out.glob("case_*/checkpoints/latest")) and time.monotonic() - start < deadline:
             time.sleep(0.2)
         proc.send_signal(signal.SIGINT)
-        stdout, stderr = proc.communicate(timeout=120)
+        try:
+            # a sweep stopped within 10 s when run alone, but twice in six full runs of the suite in a clean
+            # clone not within 120 s (open): the test waits longer and then says what the sweep printed
+            stdout, stderr = proc.communicate(timeout=300)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            stdout, stderr = proc.communicate()
+            raise AssertionError(f"the sweep did not stop within 300 s of SIGINT:\n{stdout}\n{stderr}")
     finally:
         if proc.poll() is None:
             proc.kill()
