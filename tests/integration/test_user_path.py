@@ -179,8 +179,11 @@ def test_a_sweep_stopped_by_a_signal_says_how_to_resume(small_scenario, tmp_path
         "operation.speed_m_s" = [30.0, 40.0]
         """))
     out = tmp_path / "o"
+    # started with SIGINT ignored, as a shell starts a job in its background (and as a suite's earlier tests had
+    # left this process: the sweep then never stopped): the sweep must stop on it all the same
     proc = subprocess.Popen([sys.executable, "-m", "railrough.orchestrator.cli", "sweep", str(sweep), "--out", str(out),
-                             "--workers", "1", "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             "--workers", "1", "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
     try:
         deadline = 120
         import time
@@ -190,13 +193,11 @@ def test_a_sweep_stopped_by_a_signal_says_how_to_resume(small_scenario, tmp_path
             time.sleep(0.2)
         proc.send_signal(signal.SIGINT)
         try:
-            # a sweep stopped within 10 s when run alone, but twice in six full runs of the suite in a clean
-            # clone not within 120 s (open): the test waits longer and then says what the sweep printed
-            stdout, stderr = proc.communicate(timeout=300)
+            stdout, stderr = proc.communicate(timeout=120)
         except subprocess.TimeoutExpired:
             proc.kill()
             stdout, stderr = proc.communicate()
-            raise AssertionError(f"the sweep did not stop within 300 s of SIGINT:\n{stdout}\n{stderr}")
+            raise AssertionError(f"the sweep did not stop within 120 s of SIGINT:\n{stdout}\n{stderr}")
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from pathlib import Path
 
@@ -81,6 +82,9 @@ def run(args) -> int:
     from tqdm import tqdm
 
     hint = f"continue with: railrough sweep {shown(args.sweep)} --out {shown(str(out))} --resume"
+    # SIGINT stops the sweep even where the process began with it ignored (a job started in the background
+    # of a shell, or by a parent that ignores it): Python then installs no handler of its own
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         result = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
                            quiet=args.quiet,
@@ -90,6 +94,8 @@ def run(args) -> int:
         say(f"interrupted: the finished cases and the checkpoints of the others are in {shown(str(out))}; {hint}",
             sys.stderr)
         return 130
+    finally:
+        signal.signal(signal.SIGINT, previous)
     if result["plot_error"]:
         say(f"{shown(args.sweep)}: {result['plot_error']}")
     if args.quiet:
