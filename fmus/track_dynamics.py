@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import warnings
 
+from ..components.config.cell import Cell
 from ..components.track.interaction import LossOfContactWarning, WheelTrackInteraction
 from ..components.track.operator_cache import OperatorCache
 from ._scenario import ScenarioSlave
@@ -50,12 +51,9 @@ class TrackDynamics(ScenarioSlave):
     def initialise(self) -> None:
         self.params = self.build_parameters()
         self.check_declared()
-        cell = self.params.track_cell()
-        one = self.params.sleeper.spacing_m
-        values = {"support_x": [0.0], "bay_length": [one], "pad_factor": [1.0], "ballast_factor": [1.0],
-                  "loss_factor": [1.0]} if cell is None else {
-            "support_x": cell.supports, "bay_length": cell.bays_m, "pad_factor": cell.pad_factors,
-            "ballast_factor": cell.ballast_factors, "loss_factor": cell.loss_factors}
+        cell = self.params.track_cell() or Cell.uniform(1, self.params.sleeper.spacing_m)
+        values = {"support_x": cell.supports, "bay_length": cell.bays_m, "pad_factor": cell.pad_factors,
+                  "ballast_factor": cell.ballast_factors, "loss_factor": cell.loss_factors}
         for name, array in self.layout.items():
             array[:] = values[name]
         self._cache = OperatorCache(self._params["cache.directory"] or None, memory=SPEEDS_HELD)

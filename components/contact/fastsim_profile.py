@@ -26,8 +26,8 @@ reduction is the calibration on the smooth rail's ellipse.
 
 Across the rail the integral of ``(c - y^2/(2 R_y))_+`` is
 ``(4/3) sqrt(2 R_y) c^(3/2)``: the force ``F = (4/3) sqrt(2 R_y)/L_n
-integral (delta - z(x, 0))_+^(3/2) dx`` fixes delta (bisection; the integral
-grows with delta).  The tangential problem is FASTSIM on the centre line y = 0
+integral (delta - z(x, 0))_+^(3/2) dx`` fixes delta (Newton's steps from
+above: the integral is convex and increasing in delta).  The tangential problem is FASTSIM on the centre line y = 0
 (:mod:`railrough.components.contact.fastsim`), marched from the leading edge of
 a window that moves with the wheel, the traction bound ``mu p(x, 0)``; where
 the pressure is zero the traction is zero.  The wear is the frictional work

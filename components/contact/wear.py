@@ -277,7 +277,7 @@ def _fastsim_wheel(params, F_w, roughness, xi, eta, phi, N, h, V, static_load):
         return np.zeros(N)
     R = params.wheel.radius_m
     Rt = params.contact.transverse_radius_m
-    a_static = float(hertz_ellipse(static_load, 1.0 / R, 1.0 / Rt, el.e_star).a)
+    a_static = _fastsim_half_length(params, static_load)
     m = max(1, int(math.ceil(h / (a_static / FASTSIM_POINTS_PER_HALF_LENGTH))))
     dx = h / m
     shortest = FASTSIM_SHORTEST_HALF_LENGTHS * a_static
@@ -327,10 +327,14 @@ def shortest_wavelength(params, static_load, model=None) -> float:
     model = params.contact.model if model is None else model
     if model != "fastsim":
         return 0.0
+    return FASTSIM_SHORTEST_HALF_LENGTHS * _fastsim_half_length(params, float(np.max(static_load)))
+
+
+def _fastsim_half_length(params, static_load: float) -> float:
+    """The smooth rail's Hertz semi-axis along the rail at ``static_load`` [m]: FASTSIM's unit of length."""
     el = elastic_from_params(params)
-    ell = hertz_ellipse(float(np.max(static_load)), 1.0 / params.wheel.radius_m,
-                        1.0 / params.contact.transverse_radius_m, el.e_star)
-    return FASTSIM_SHORTEST_HALF_LENGTHS * float(ell.a)
+    return float(hertz_ellipse(static_load, 1.0 / params.wheel.radius_m, 1.0 / params.contact.transverse_radius_m,
+                               el.e_star).a)
 
 
 def fourier_refine(values, factor: int) -> np.ndarray:
