@@ -518,7 +518,20 @@ MUTANTS = (
            "components/config/parameter_table.py",
            "            return [Problem(f\"{label} = {value!r}: {text}\", label, value, interval)]",
            "            return [Problem(f\"{label} = {value!r}: {text}\", label, value, None)]",
-           ("tests/unit/test_problems.py",)),)
+           ("tests/unit/test_problems.py",)),
+    Mutant("FASTSIM on the profile places each interval's work at the centre of the element it ends on",
+           "components/contact/fastsim_profile.py",
+           "        where[:, e] = np.where(leaving, (1.0 - 0.5 * span) * dx, 0.5 * (1.0 - tau) * f * dx)",
+           "        where[:, e] = 0.0 * span", ("tests/unit/test_fastsim_profile.py",)),
+    Mutant("FASTSIM on the profile places the start of sliding at the element's centre",
+           "components/contact/fastsim_profile.py",
+           "        tau = np.where(onset, np.clip((g_prev - q0) / np.where(onset, rise, 1.0), 0.0, 1.0), 0.0)",
+           "        tau = np.zeros(K)", ("tests/unit/test_fastsim_profile.py",)),
+    Mutant("the wear of a point goes to the nearest grid point (the point value, not the cell's mean)",
+           "components/contact/wear.py",
+           "    t = np.asarray(offset, dtype=float) / h\n    j0 = np.floor(t)",
+           "    t = np.asarray(offset, dtype=float) / h + 0.5\n    j0 = np.floor(t)\n    t = j0",
+           ("tests/unit/test_fastsim_profile.py",)),)
 
 
 def _copy(dest: Path) -> None:

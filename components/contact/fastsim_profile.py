@@ -137,7 +137,11 @@ class ProfileFastsim:
         Longitudinal traction on the wheel [Pa].
     power_density : ndarray (K, n)
         Frictional power per unit area [W/m^2]; the wear of a rail point crossing an element is
-        ``(K/rho) power_density dx / V``.
+        ``(K/rho) power_density dx / V``: the work of the march from the centre of element e + 1 to
+        that of e.
+    work_offset : ndarray (K, n)
+        Where that work is done [m], from the centre of element e towards the leading edge (0 to dx):
+        the middle of the part of the interval that slides.
     approach : ndarray (K,)
         The approach delta [m] (relative to the profile under the wheel).
     """
@@ -145,6 +149,7 @@ class ProfileFastsim:
     pressure: np.ndarray
     traction: np.ndarray
     power_density: np.ndarray
+    work_offset: np.ndarray
     approach: np.ndarray
 
     def touches_window(self) -> np.ndarray:
@@ -199,20 +204,38 @@ def profile_fastsim(gap, force, xi, eta, phi, *, wheel_radius, transverse_radius
     qy = np.zeros(K)
     traction = np.zeros((K, n))
     dens = np.zeros((K, n))
+    where = np.zeros((K, n))
     u = delta[:, None] - gap
     u_prev = np.full(K, -1.0)
+    g_prev = np.zeros(K)
+    slid = np.zeros(K, dtype=bool)
     for e in range(n - 1, -1, -1):
-        # a patch (or a piece of one) that begins inside the element: the rigid slip from its edge
-        # (where u = delta - z crosses zero between the element centres) on
-        entering = (u_prev <= 0.0) & (u[:, e] > 0.0)
+        # the march from the centre of element e + 1 to that of e.  A patch (or a piece of one) that begins
+        # inside it: the rigid slip from its edge (where u = delta - z crosses zero) on; one that ends inside
+        # it: the contact's part of the interval only
+        inside = u[:, e] > 0.0
+        entering = (u_prev <= 0.0) & inside
+        leaving = (u_prev > 0.0) & ~inside
         f = np.where(entering, u[:, e] / np.where(entering, u[:, e] - u_prev, 1.0), 1.0)
         qhx = qx - f * wx
         qhy = qy - f * (wy + wyx * (x[:, e] + 0.5 * f * dx))
         mag = np.hypot(qhx, qhy)
-        scale = np.where(mag > g[:, e], g[:, e] / np.where(mag > 0.0, mag, 1.0), 1.0)
+        slip = mag > g[:, e]
+        scale = np.where(slip, g[:, e] / np.where(mag > 0.0, mag, 1.0), 1.0)
         nqx, nqy = qhx * scale, qhy * scale
         dens[:, e] = kslip * ((qx + nqx) * (qhx - nqx) + (qy + nqy) * (qhy - nqy))
+        # where the interval's work is done, from the centre of e: the part that slides, from the point where
+        # the trial traction (linear in the interval) meets the bound (linear too) to the centre of e; a patch
+        # sliding from its edge, or one that slid in the interval before, slides all along the part in contact
+        span = np.where(leaving, u_prev / np.where(leaving, u_prev - u[:, e], 1.0), f)
+        q0 = np.hypot(qx, qy)
+        rise = (mag - q0) - (g[:, e] - g_prev)
+        onset = slip & ~slid & ~entering & ~leaving & (rise > 0.0)
+        tau = np.where(onset, np.clip((g_prev - q0) / np.where(onset, rise, 1.0), 0.0, 1.0), 0.0)
+        where[:, e] = np.where(leaving, (1.0 - 0.5 * span) * dx, 0.5 * (1.0 - tau) * f * dx)
         qx, qy = nqx, nqy
         traction[:, e] = qx
+        slid = slip & inside
         u_prev = u[:, e]
-    return ProfileFastsim(pressure=p, traction=traction, power_density=dens, approach=delta)
+        g_prev = g[:, e]
+    return ProfileFastsim(pressure=p, traction=traction, power_density=dens, work_offset=where, approach=delta)

@@ -236,6 +236,29 @@ def _deposit(N, h, k_idx, half_length, elem_wear):
     return np.bincount(idx.ravel(), weights=contrib.ravel(), minlength=N)
 
 
+def _deposit_points(N, h, k_idx, offset, wear):
+    """Spread wear done at points onto the periodic rail grid, as cell averages.
+
+    ``wear[k, e]`` is done at ``offset[k, e]`` [m] from the grid point ``k_idx[k]`` the wheel stands on.  The
+    wheel dwells on its cell ``[x_k - h/2, x_k + h/2]`` and the grid value is the mean over the rail's cell
+    ``[x_i - h/2, x_i + h/2]``: the two boxes make a hat of half-width h, so a point's wear goes to its two
+    neighbouring grid points in proportion to its nearness.  (The point value at x_i instead, the box alone,
+    puts the whole of a point's wear on one grid point: the place of a sharp feature, such as the start of
+    sliding, is then lost by up to h/2, and with it the phase of the wear's response to a short wavelength.)
+    Indices wrap around the bay.
+    """
+    K = np.shape(wear)[0]
+    if K == 0:
+        return np.zeros(N)
+    t = np.asarray(offset, dtype=float) / h
+    j0 = np.floor(t)
+    frac = t - j0
+    idx = (np.asarray(k_idx)[:, None] + j0.astype(int)) % N
+    w = np.asarray(wear, dtype=float)
+    return (np.bincount(idx.ravel(), weights=(w * (1.0 - frac)).ravel(), minlength=N)
+            + np.bincount(((idx + 1) % N).ravel(), weights=(w * frac).ravel(), minlength=N))
+
+
 # ------------------------------------------------------------- models -----
 
 def _at(xi, k_idx):
@@ -305,7 +328,7 @@ def _fastsim_wheel(params, F_w, roughness, xi, eta, phi, N, h, V, static_load):
                              "millimetres under the wheel)")
         done = ~wider
         elem = kr * res.power_density[done] * dx / V
-        wear += _deposit(N, h, k[done], np.full(int(done.sum()), (half + 0.5) * dx), elem)
+        wear += _deposit_points(N, h, k[done], offsets * dx + res.work_offset[done], elem)
         todo = todo[wider]
         reach *= 1.5
     # the wear too: harmonics the contact does not see but the track does would close a loop through the

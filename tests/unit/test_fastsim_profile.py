@@ -92,6 +92,45 @@ def test_the_wear_converges_to_fastsims_on_the_ellipse_at_first_order_in_the_ele
     assert 1.6 < errors[0] / errors[1] < 2.5 and 1.6 < errors[1] / errors[2] < 2.5
 
 
+def _work_centroid(elements_per_half_length, xi):
+    a0 = float(foundation(np.array([F0]), R, RT, EL.e_star).a0[0])
+    dx = a0 / elements_per_half_length
+    x = np.arange(-int(1.5 * a0 / dx), int(1.5 * a0 / dx) + 1) * dx
+    res = _solve(x**2 / (2 * R) + 3e-7 * np.sin(2 * np.pi * x / 0.017 + 0.4), xi, dx=dx)
+    w = res.power_density[0]
+    return float((w * (x + res.work_offset[0])).sum() / w.sum()), dx
+
+
+def test_the_work_is_placed_where_the_patch_slides_at_second_order_in_the_element():
+    # in partial slip the work starts where the trial traction meets the bound, inside an element; each
+    # interval's work sits in the middle of its sliding part, between the centres it is marched over
+    for xi in (1e-3, 2.7e-3):
+        reference, _ = _work_centroid(1280, xi)
+        (c20, dx20), (c40, dx40) = _work_centroid(20, xi), _work_centroid(40, xi)
+        assert abs(c20 - reference) < 0.05 * dx20
+        assert abs(c20 - reference) / abs(c40 - reference) > 3.0
+
+
+def test_the_wears_response_to_a_short_wavelength_is_the_same_on_every_grid():
+    # partial slip, a 0.1 nm harmonic at 2 cm under a constant force: the wear's harmonic per unit roughness.
+    # The grid's point value would put a point's wear on one grid point (its place lost by up to h/2): 600
+    # points were then 60 % off 2400 in this response, 900 points 20 %
+    p = PARAMS.replace(**{"contact.model": "fastsim", "operation.speed_m_s": V})
+
+    def response(points):
+        q = p.replace(**{"numerics.grid_points": points})
+        x = np.arange(points) * q.period_m / points
+        F = np.full((1, points), F0)
+        r = 1e-10 * np.cos(2 * np.pi * 30 * x / q.period_m + 0.8)
+        w0 = passage_wear(q, F, np.zeros(points), [1e-3], [0.0], [0.0])
+        w1 = passage_wear(q, F, r, [1e-3], [0.0], [0.0])
+        return np.fft.rfft(w1 - w0)[30] / np.fft.rfft(r)[30]
+
+    fine = response(2400)
+    for points in (600, 900, 1200):
+        assert abs(response(points) - fine) < 0.07 * abs(fine)
+
+
 def test_a_sloping_rail_moves_the_patch_by_R_times_the_slope_and_leaves_its_work_alone():
     slope = 3e-4
     flat = _solve(XX**2 / (2 * R), 1e-3, 2e-4, 0.4)
