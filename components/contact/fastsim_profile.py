@@ -204,38 +204,48 @@ def profile_fastsim(gap, force, xi, eta, phi, *, wheel_radius, transverse_radius
     qy = np.zeros(K)
     traction = np.zeros((K, n))
     dens = np.zeros((K, n))
-    where = np.zeros((K, n))
+    trial = np.zeros((K, n))
     u = delta[:, None] - gap
-    u_prev = np.full(K, -1.0)
-    g_prev = np.zeros(K)
-    slid = np.zeros(K, dtype=bool)
+    # the march from the centre of element e + 1 to that of e; upstream of the window, no contact
+    u_up = np.concatenate([u[:, 1:], np.full((K, 1), -1.0)], axis=1)
+    entering = (u_up <= 0.0) & (u > 0.0)
+    f = np.where(entering, u / np.where(entering, u - u_up, 1.0), 1.0)
     for e in range(n - 1, -1, -1):
-        # the march from the centre of element e + 1 to that of e.  A patch (or a piece of one) that begins
-        # inside it: the rigid slip from its edge (where u = delta - z crosses zero) on; one that ends inside
-        # it: the contact's part of the interval only
-        inside = u[:, e] > 0.0
-        entering = (u_prev <= 0.0) & inside
-        leaving = (u_prev > 0.0) & ~inside
-        f = np.where(entering, u[:, e] / np.where(entering, u[:, e] - u_prev, 1.0), 1.0)
-        qhx = qx - f * wx
-        qhy = qy - f * (wy + wyx * (x[:, e] + 0.5 * f * dx))
+        # a patch (or a piece of one) that begins inside the interval: the rigid slip from its edge (where
+        # u = delta - z crosses zero) on
+        qhx = qx - f[:, e] * wx
+        qhy = qy - f[:, e] * (wy + wyx * (x[:, e] + 0.5 * f[:, e] * dx))
         mag = np.hypot(qhx, qhy)
-        slip = mag > g[:, e]
-        scale = np.where(slip, g[:, e] / np.where(mag > 0.0, mag, 1.0), 1.0)
+        scale = np.where(mag > g[:, e], g[:, e] / np.where(mag > 0.0, mag, 1.0), 1.0)
         nqx, nqy = qhx * scale, qhy * scale
         dens[:, e] = kslip * ((qx + nqx) * (qhx - nqx) + (qy + nqy) * (qhy - nqy))
-        # where the interval's work is done, from the centre of e: the part that slides, from the point where
-        # the trial traction (linear in the interval) meets the bound (linear too) to the centre of e; a patch
-        # sliding from its edge, or one that slid in the interval before, slides all along the part in contact
-        span = np.where(leaving, u_prev / np.where(leaving, u_prev - u[:, e], 1.0), f)
-        q0 = np.hypot(qx, qy)
-        rise = (mag - q0) - (g[:, e] - g_prev)
-        onset = slip & ~slid & ~entering & ~leaving & (rise > 0.0)
-        tau = np.where(onset, np.clip((g_prev - q0) / np.where(onset, rise, 1.0), 0.0, 1.0), 0.0)
-        where[:, e] = np.where(leaving, (1.0 - 0.5 * span) * dx, 0.5 * (1.0 - tau) * f * dx)
         qx, qy = nqx, nqy
         traction[:, e] = qx
-        slid = slip & inside
-        u_prev = u[:, e]
-        g_prev = g[:, e]
-    return ProfileFastsim(pressure=p, traction=traction, power_density=dens, work_offset=where, approach=delta)
+        trial[:, e] = mag
+    return ProfileFastsim(pressure=p, traction=traction, power_density=dens,
+                          work_offset=_work_offset(u, u_up, entering, f, trial, g, dx), approach=delta)
+
+
+def _work_offset(u, u_up, entering, f, trial, g, dx) -> np.ndarray:
+    """Where the work of each interval of the march is done, from the centre of its element (K, n) [m].
+
+    The middle of the part of the interval that slides: from the point where the trial traction (linear in
+    the interval) meets the bound (linear too) to the element's centre.  A patch sliding from its edge, or
+    one that slid in the interval before, slides all along the interval's part in contact; one that ends
+    inside the interval does its work between the centre before and its edge.
+    """
+    def upstream(a, fill):
+        return np.concatenate([a[:, 1:], np.full((a.shape[0], 1), fill, dtype=a.dtype)], axis=1)
+
+    inside = u > 0.0
+    slip = trial > g
+    magnitude = np.minimum(trial, g)  # |q| at each centre after the step
+    q_up, g_up, slid = upstream(magnitude, 0.0), upstream(g, 0.0), upstream(slip & inside, False)
+    leaving = (u_up > 0.0) & ~inside
+    rise = (trial - q_up) - (g - g_up)
+    onset = slip & ~slid & ~entering & ~leaving & (rise > 0.0)
+    tau = np.where(onset, np.clip((g_up - q_up) / np.where(onset, rise, 1.0), 0.0, 1.0), 0.0)
+    span = u_up / np.where(leaving, u_up - u, 1.0)
+    return np.where(leaving, (1.0 - 0.5 * span) * dx, 0.5 * (1.0 - tau) * f * dx)
+
+
