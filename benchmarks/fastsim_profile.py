@@ -11,6 +11,8 @@
 3. The cost of one passage (600 positions), FASTSIM on the profile against the ellipse.
 4. The wear's response to a harmonic of 0.1 um at 2 cm (constant force 100 kN, the harmonic's wear per
    unit roughness) on 600, 900 and 1200 points, in partial slip (xi = 1e-3) and in full slip (2e-2).
+5. FASTSIM's own response ``Re T_n`` below its patch length, where its wear is cut (the cut lifted
+   here): 20, 12, 6, 4, 3 and 2 mm on 600 and 1200 points, xi = 1e-3 (positive: worn away).
 
     python benchmarks/fastsim_profile.py
 """
@@ -129,6 +131,20 @@ def main() -> int:
                   + "; ".join(f"{points}: {response(points, 1e-3)}" for points in grids))
     finally:
         wear_module.FASTSIM_POINTS_PER_HALF_LENGTH = keep
+
+    print("\n5. own response Re T_n per passage below the patch length (the cut lifted), xi = 0.001")
+    from railrough.components.contact.wear import own_response
+
+    cut = wear_module.FASTSIM_SHORTEST_HALF_LENGTHS
+    try:
+        wear_module.FASTSIM_SHORTEST_HALF_LENGTHS = 0.0
+        for points in (600, 1200):
+            q = params.replace(**{"numerics.grid_points": points})
+            T = own_response(q, [1e-3], [0.0], [0.0], points=points)
+            print(f"   {points}: " + "  ".join(f"{L / round(L / lam) * 1e3:.0f} mm {T[round(L / lam) - 1].real:+.2e}"
+                                               for lam in (0.02, 0.012, 0.006, 0.004, 0.003, 0.002)))
+    finally:
+        wear_module.FASTSIM_SHORTEST_HALF_LENGTHS = cut
     return 0
 
 
