@@ -521,8 +521,8 @@ MUTANTS = (
            ("tests/unit/test_problems.py",)),
     Mutant("FASTSIM on the profile places each interval's work at the centre of the element it ends on",
            "components/contact/fastsim_profile.py",
-           "    return np.where(leaving, (1.0 - 0.5 * span) * dx, 0.5 * (1.0 - tau) * f * dx)",
-           "    return 0.0 * span", ("tests/unit/test_fastsim_profile.py",)),
+           "    offset = np.where(leaving, (1.0 - 0.5 * span) * dx, 0.5 * (1.0 - tau) * f * dx)",
+           "    offset = 0.0 * span", ("tests/unit/test_fastsim_profile.py",)),
     Mutant("FASTSIM on the profile places the start of sliding at the element's centre",
            "components/contact/fastsim_profile.py",
            "    tau = np.where(onset, np.clip((g_up - q_up) / np.where(onset, rise, 1.0), 0.0, 1.0), 0.0)",
@@ -531,6 +531,13 @@ MUTANTS = (
            "components/contact/wear.py",
            "    t = np.asarray(offset, dtype=float) / h\n    j0 = np.floor(t)",
            "    t = np.asarray(offset, dtype=float) / h + 0.5\n    j0 = np.floor(t)\n    t = j0",
+           ("tests/unit/test_fastsim_profile.py",)),
+    Mutant("FASTSIM on the profile slides from the traction of the element before where sliding starts",
+           "components/contact/fastsim_profile.py",
+           "    dens += kslip[:, None] * tau * (", "    dens += 0.0 * kslip[:, None] * tau * (",
+           ("tests/unit/test_fastsim_profile.py",)),
+    Mutant("FASTSIM on the profile counts the start of sliding's traction twice", "components/contact/fastsim_profile.py",
+           "    dens += kslip[:, None] * tau * (", "    dens += 2.0 * kslip[:, None] * tau * (",
            ("tests/unit/test_fastsim_profile.py",)),)
 
 

@@ -138,7 +138,7 @@ class ProfileFastsim:
     power_density : ndarray (K, n)
         Frictional power per unit area [W/m^2]; the wear of a rail point crossing an element is
         ``(K/rho) power_density dx / V``: the work of the march from the centre of element e + 1 to
-        that of e.
+        that of e (the traction times the slip, sliding from where the trial traction meets the bound).
     work_offset : ndarray (K, n)
         Where that work is done [m], from the centre of element e towards the leading edge (0 to dx):
         the middle of the part of the interval that slides.
@@ -202,12 +202,15 @@ def profile_fastsim(gap, force, xi, eta, phi, *, wheel_radius, transverse_radius
     g = mu * p
     qx = np.zeros(K)
     qy = np.zeros(K)
+    # per element: the traction after the step and the trial traction of the step (x, y)
     traction = np.zeros((K, n))
+    side = np.zeros((K, n))
+    trial_x = np.zeros((K, n))
+    trial_y = np.zeros((K, n))
     dens = np.zeros((K, n))
-    trial = np.zeros((K, n))
     u = delta[:, None] - gap
     # the march from the centre of element e + 1 to that of e; upstream of the window, no contact
-    u_up = np.concatenate([u[:, 1:], np.full((K, 1), -1.0)], axis=1)
+    u_up = _upstream(u, -1.0)
     entering = (u_up <= 0.0) & (u > 0.0)
     f = np.where(entering, u / np.where(entering, u - u_up, 1.0), 1.0)
     for e in range(n - 1, -1, -1):
@@ -220,32 +223,38 @@ def profile_fastsim(gap, force, xi, eta, phi, *, wheel_radius, transverse_radius
         nqx, nqy = qhx * scale, qhy * scale
         dens[:, e] = kslip * ((qx + nqx) * (qhx - nqx) + (qy + nqy) * (qhy - nqy))
         qx, qy = nqx, nqy
-        traction[:, e] = qx
-        trial[:, e] = mag
-    return ProfileFastsim(pressure=p, traction=traction, power_density=dens,
-                          work_offset=_work_offset(u, u_up, entering, f, trial, g, dx), approach=delta)
+        traction[:, e], side[:, e] = qx, qy
+        trial_x[:, e], trial_y[:, e] = qhx, qhy
+    tau, leaving = _sliding_start(u, u_up, entering, np.hypot(trial_x, trial_y), g)
+    # where sliding starts inside an interval, it slides from the traction there (on the stick line) on
+    dens += kslip[:, None] * tau * ((trial_x - _upstream(traction, 0.0)) * (trial_x - traction)
+                                    + (trial_y - _upstream(side, 0.0)) * (trial_y - side))
+    # the work's place: the middle of the part of the interval that slides, from the centre of e
+    span = u_up / np.where(leaving, u_up - u, 1.0)
+    offset = np.where(leaving, (1.0 - 0.5 * span) * dx, 0.5 * (1.0 - tau) * f * dx)
+    return ProfileFastsim(pressure=p, traction=traction, power_density=dens, work_offset=offset, approach=delta)
 
 
-def _work_offset(u, u_up, entering, f, trial, g, dx) -> np.ndarray:
-    """Where the work of each interval of the march is done, from the centre of its element (K, n) [m].
+def _upstream(a, fill):
+    """The values at the element upstream (e + 1) of each element; ``fill`` beyond the window's leading end."""
+    return np.concatenate([a[:, 1:], np.full((a.shape[0], 1), fill, dtype=a.dtype)], axis=1)
 
-    The middle of the part of the interval that slides: from the point where the trial traction (linear in
-    the interval) meets the bound (linear too) to the element's centre.  A patch sliding from its edge, or
-    one that slid in the interval before, slides all along the interval's part in contact; one that ends
-    inside the interval does its work between the centre before and its edge.
+
+def _sliding_start(u, u_up, entering, trial, g):
+    """Where sliding starts inside the march's intervals, and the intervals a patch ends in.
+
+    In the interval from the centre of element e + 1 (in stick) to that of e (sliding), the trial traction's
+    magnitude and the bound are both taken linear: they meet at the fraction ``tau`` of the interval from
+    its upstream end (0 where the interval slid from its start: the patch slides from its edge, or slid
+    before).  Returns ``tau`` (K, n) and ``leaving`` (K, n): the patch ends inside the interval.
     """
-    def upstream(a, fill):
-        return np.concatenate([a[:, 1:], np.full((a.shape[0], 1), fill, dtype=a.dtype)], axis=1)
-
     inside = u > 0.0
     slip = trial > g
-    magnitude = np.minimum(trial, g)  # |q| at each centre after the step
-    q_up, g_up, slid = upstream(magnitude, 0.0), upstream(g, 0.0), upstream(slip & inside, False)
+    q_up = _upstream(np.minimum(trial, g), 0.0)  # |q| after the step before
+    g_up = _upstream(g, 0.0)
+    slid = _upstream(slip & inside, False)
     leaving = (u_up > 0.0) & ~inside
     rise = (trial - q_up) - (g - g_up)
     onset = slip & ~slid & ~entering & ~leaving & (rise > 0.0)
     tau = np.where(onset, np.clip((g_up - q_up) / np.where(onset, rise, 1.0), 0.0, 1.0), 0.0)
-    span = u_up / np.where(leaving, u_up - u, 1.0)
-    return np.where(leaving, (1.0 - 0.5 * span) * dx, 0.5 * (1.0 - tau) * f * dx)
-
-
+    return tau, leaving

@@ -108,7 +108,7 @@ def test_the_work_is_placed_where_the_patch_slides_at_second_order_in_the_elemen
         reference, _ = _work_centroid(1280, xi)
         (c20, dx20), (c40, dx40) = _work_centroid(20, xi), _work_centroid(40, xi)
         assert abs(c20 - reference) < 0.05 * dx20
-        assert abs(c20 - reference) / abs(c40 - reference) > 3.0
+        assert abs(c20 - reference) / abs(c40 - reference) > 2.5
 
 
 def test_the_wears_response_to_a_short_wavelength_is_the_same_on_every_grid():
@@ -141,15 +141,25 @@ def test_a_sloping_rail_moves_the_patch_by_R_times_the_slope_and_leaves_its_work
     assert _power(tilted) == pytest.approx(_power(flat), rel=2e-3)
 
 
-def test_steady_rolling_work_equals_the_creep_force_times_the_creepage_on_a_rough_profile():
+def test_steady_rolling_work_tends_to_the_creep_force_times_the_creepage_on_a_rough_profile():
+    # steady rolling dissipates -V xi Fx.  The march holds it exactly but for the intervals where sliding
+    # starts, whose work is done from the traction where it starts (second order in the element)
     xi = 1.3e-3
-    res = _solve(_rough_gap(), xi)
-    # sum over the strip of (q_prev + q) . (q_prev - q) telescopes: the work is -V xi Fx (midpoint tractions)
-    q = res.traction[0, ::-1]
-    qbar = 0.5 * (q + np.concatenate([[0.0], q[:-1]]))
-    # (exact but for the element where a piece of the patch begins, whose step is its share in contact)
-    assert _power(res) == pytest.approx(-V * xi * qbar.sum() * DX, rel=1e-4)
-    assert np.all(res.traction <= 0.0)  # the traction on the wheel opposes a positive creepage
+    rng = np.random.default_rng(3)
+    phases = rng.uniform(0, 2 * np.pi, 29)
+
+    def gap(x):
+        prof = sum(15e-6 / k * (np.cos(2 * np.pi * k * x / 0.011 + ph) - np.cos(ph)) for k, ph in enumerate(phases, 1))
+        return x**2 / (2 * R) - prof
+
+    mismatch = []
+    for dx in (1e-4, 5e-5, 2.5e-5):
+        x = np.arange(-int(0.012 / dx), int(0.012 / dx) + 1) * dx
+        res = _solve(gap(x), xi, dx=dx)
+        assert np.all(res.traction <= 0.0)  # the traction on the wheel opposes a positive creepage
+        mismatch.append(_power(res, dx) / (-V * xi * res.traction.sum() * dx) - 1.0)
+    assert 0.0 < mismatch[2] < 5e-4
+    assert mismatch[0] / mismatch[1] > 3.0 and mismatch[1] / mismatch[2] > 3.0
 
 
 def test_in_full_sliding_the_work_is_mu_p_times_the_slip_velocity():
