@@ -207,31 +207,42 @@ def _hertz_positions(params, F_w, kappa, model):
 # ------------------------------------------------------------ deposit -----
 
 def _deposit(N, h, k_idx, half_length, elem_wear):
-    """Spread per-position line wear onto the periodic rail grid.
+    """Spread per-position line wear onto the periodic rail grid, as the rail cells' means.
 
     ``elem_wear[k, e]`` is the wear a rail point receives while it crosses
     element e (ordered from the trailing edge x = -a_k to the leading edge
-    x = +a_k, equal elements) of the patch of the wheel at grid position
-    ``k_idx[k]``.  The wheel dwells on the cell ``[x_k - h/2, x_k + h/2]``;
-    the rail point at ``x_i = x_k + x'`` therefore receives the integral of
-    the line wear over ``x' in [x_i - x_k - h/2, x_i - x_k + h/2]``.
-    Indices wrap around the bay.
+    x = +a_k, equal elements, the wear uniform in each) of the patch of the
+    wheel at grid position ``k_idx[k]``.  The wheel dwells on the cell
+    ``[x_k - h/2, x_k + h/2]`` and the grid value is the mean over the rail's
+    cell ``[x_i - h/2, x_i + h/2]``: the grid point ``x_i = x_k + j h`` receives
+    the line wear weighted by the hat ``max(0, 1 - |x' - j h| / h)`` (the two
+    cells' boxes convolved), computed exactly from the wear's second
+    antiderivative.  The point value at ``x_i`` instead (one box) moves a sharp
+    feature of the wear, such as the start of sliding, to a grid point's cell
+    edge, by up to h/2: with Carter's patch the wear's response to a 3 cm
+    harmonic then changed sign from 1200 to 600 points.  Indices wrap around the bay.
     """
     K, n = elem_wear.shape
     if K == 0:
         return np.zeros(N)
     J = int(math.ceil(float(half_length.max()) / h)) + 1
     j = np.arange(-J, J + 1)
-    edges = (np.arange(-J, J + 2) - 0.5) * h
+    points = np.arange(-J - 1, J + 2) * h
     cum = np.concatenate([np.zeros((K, 1)), np.cumsum(elem_wear, axis=1)], axis=1)
     a = half_length[:, None]
-    t = np.clip((edges[None, :] + a) / (2.0 * a) * n, 0.0, n)
-    i0 = np.minimum(np.floor(t).astype(int), n - 1)
-    frac = t - i0
+    width = 2.0 * a / n
+    # the second antiderivative at the element edges, then at the grid's points (linear past the patch)
+    second = np.concatenate([np.zeros((K, 1)), np.cumsum(0.5 * (cum[:, :-1] + cum[:, 1:]), axis=1)], axis=1) * width
+    t = (points[None, :] + a) / width
+    inside = np.clip(t, 0.0, n)
+    i0 = np.minimum(np.floor(inside).astype(int), n - 1)
+    frac = inside - i0
     c0 = np.take_along_axis(cum, i0, axis=1)
     c1 = np.take_along_axis(cum, i0 + 1, axis=1)
-    G = c0 + frac * (c1 - c0)
-    contrib = np.diff(G, axis=1)
+    at = (np.take_along_axis(second, i0, axis=1) + width * (frac * c0 + 0.5 * frac**2 * (c1 - c0))
+          + np.clip(t - n, 0.0, None) * width * cum[:, -1:])
+    # (the work is never negative, nor is its hat's share: what the differences leave below 0 is round-off)
+    contrib = np.maximum((at[:, 2:] - 2.0 * at[:, 1:-1] + at[:, :-2]) / h, 0.0)
     idx = (k_idx[:, None] + j[None, :]) % N
     return np.bincount(idx.ravel(), weights=contrib.ravel(), minlength=N)
 

@@ -80,6 +80,27 @@ def test_periodic_wrap_and_shift_equivariance(model):
     assert w0[-3] > 1.05 * np.median(w0) and w0[-3] > w0[3]
 
 
+def _carter_response(points, n):
+    """Carter's wear per unit roughness at harmonic ``n`` of a 1 nm harmonic under 100 kN, over the mean."""
+    q = PARAMS.replace(**{"contact.model": "carter", "numerics.grid_points": points})
+    x = np.arange(points) * L / points
+    F = np.full((1, points), 1e5)
+    r = 1e-9 * np.cos(2 * np.pi * n * x / L + 0.4)
+    w0 = passage_wear(q, F, np.zeros(points), [XI], [0.0], [0.0])
+    w1 = passage_wear(q, F, r, [XI], [0.0], [0.0])
+    return np.fft.rfft(w1 - w0)[n] / np.fft.rfft(r)[n] / w0.mean()
+
+
+def test_the_wears_response_to_a_short_wavelength_does_not_depend_on_the_grid():
+    # 3 cm: the part in phase with the roughness, which decides the growth, is 3 % of the whole; the grid's
+    # point value (one box, a feature's place lost by up to h/2) made it change sign from 1200 to 600 points
+    fine = _carter_response(2400, 20)
+    for points in (600, 1200):
+        coarse = _carter_response(points, 20)
+        assert abs(coarse - fine) < 0.015 * abs(fine)
+        assert coarse.real == pytest.approx(fine.real, rel=0.05)
+
+
 def test_quasi_steady_total_wear_is_conserved_across_the_wrap():
     # sum of wear * h is the sum over positions of (K/rho)|xi| Fx'(x_k) h: no loss at the bay ends
     el = elastic_from_params(PARAMS)
