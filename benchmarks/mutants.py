@@ -539,7 +539,7 @@ MUTANTS = (
     Mutant("FASTSIM on the profile counts the start of sliding's traction twice", "components/contact/fastsim_profile.py",
            "    dens += kslip[:, None] * tau * (", "    dens += 2.0 * kslip[:, None] * tau * (",
            ("tests/unit/test_fastsim_profile.py",)),
-    Mutant("the patch's wear goes to the grid point's value, not the rail cell's mean", "components/contact/wear.py",
+    Mutant("the patch's wear is summed over one cell half a cell late (a box), not the rail cells' hat", "components/contact/wear.py",
            "    contrib = np.maximum((at[:, 2:] - 2.0 * at[:, 1:-1] + at[:, :-2]) / h, 0.0)",
            "    contrib = np.maximum((at[:, 2:] - at[:, 1:-1]) * 0.0 + np.diff(np.take_along_axis(cum, i0, axis=1)"
            " + frac * (np.take_along_axis(cum, i0 + 1, axis=1) - np.take_along_axis(cum, i0, axis=1)), axis=1)"
