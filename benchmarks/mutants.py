@@ -527,10 +527,10 @@ MUTANTS = (
            "components/contact/fastsim_profile.py",
            "    tau = np.where(onset, np.clip((g_up - q_up) / np.where(onset, rise, 1.0), 0.0, 1.0), 0.0)",
            "    tau = np.zeros(u.shape)", ("tests/unit/test_fastsim_profile.py",)),
-    Mutant("the wear of a point goes to the nearest grid point (the point value, not the cell's mean)",
+    Mutant("the wear of a point goes to the nearest grid point (the point value, not the B-spline)",
            "components/contact/wear.py",
-           "    t = np.asarray(offset, dtype=float) / h\n    j0 = np.floor(t)",
-           "    t = np.asarray(offset, dtype=float) / h + 0.5\n    j0 = np.floor(t)\n    t = j0",
+           "    for shift, weight in ((-1, 0.5 * (0.5 - f) ** 2), (0, 0.75 - f * f), (1, 0.5 * (0.5 + f) ** 2)):",
+           "    for shift, weight in ((-1, 0.0 * f), (0, 1.0 + 0.0 * f), (1, 0.0 * f)):",
            ("tests/unit/test_fastsim_profile.py",)),
     Mutant("FASTSIM on the profile slides from the traction of the element before where sliding starts",
            "components/contact/fastsim_profile.py",
@@ -544,7 +544,15 @@ MUTANTS = (
            "    contrib = np.maximum((at[:, 2:] - at[:, 1:-1]) * 0.0 + np.diff(np.take_along_axis(cum, i0, axis=1)"
            " + frac * (np.take_along_axis(cum, i0 + 1, axis=1) - np.take_along_axis(cum, i0, axis=1)), axis=1)"
            "[:, 1:], 0.0)",
-           ("tests/unit/test_contact_wear.py",)),)
+           ("tests/unit/test_contact_wear.py",)),
+    Mutant("FASTSIM's wear of a point goes to its two neighbours (the rail cell's mean, a hat)",
+           "components/contact/wear.py",
+           "    for shift, weight in ((-1, 0.5 * (0.5 - f) ** 2), (0, 0.75 - f * f), (1, 0.5 * (0.5 + f) ** 2)):",
+           "    for shift, weight in ((-1, np.clip(-f, 0, None)), (0, 1.0 - np.abs(f)), (1, np.clip(f, 0, None))):",
+           ("tests/unit/test_fastsim_profile.py",)),
+    Mutant("FASTSIM's wear keeps its spreading's transfer", "components/contact/wear.py",
+           "    spec /= np.sinc(n / N) ** 3", "    spec /= np.sinc(n / N) ** 0",
+           ("tests/unit/test_fastsim_profile.py",)),)
 
 
 def _copy(dest: Path) -> None:

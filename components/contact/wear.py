@@ -248,26 +248,47 @@ def _deposit(N, h, k_idx, half_length, elem_wear):
 
 
 def _deposit_points(N, h, k_idx, offset, wear):
-    """Spread wear done at points onto the periodic rail grid, as cell averages.
+    """Spread wear done at points onto the periodic rail grid, as the grid's quadratic B-spline of it.
 
-    ``wear[k, e]`` is done at ``offset[k, e]`` [m] from the grid point ``k_idx[k]`` the wheel stands on.  The
-    wheel dwells on its cell ``[x_k - h/2, x_k + h/2]`` and the grid value is the mean over the rail's cell
-    ``[x_i - h/2, x_i + h/2]``: the two boxes make a hat of half-width h, so a point's wear goes to its two
-    neighbouring grid points in proportion to its nearness.  (The point value at x_i instead, the box alone,
-    puts the whole of a point's wear on one grid point: the place of a sharp feature, such as the start of
-    sliding, is then lost by up to h/2, and with it the phase of the wear's response to a short wavelength.)
+    ``wear[k, e]`` is done at ``offset[k, e]`` [m] from the grid point ``k_idx[k]`` the wheel stands on.
+    The wheel dwells on its cell ``[x_k - h/2, x_k + h/2]`` (a box of width h) and the grid value weights
+    the rail by the grid's hat (half-width h): together the quadratic B-spline of the grid, so a point's
+    wear goes to its three nearest grid points.  Its transfer is ``sinc^3(k h / 2)``, which
+    :func:`fastsim_point_values` divides out.  Of the kernels narrower, the point value at x_i (the box
+    alone) puts a point's wear on one grid point, its place lost by up to h/2; the hat (the rail cell's
+    mean) keeps the place but folds the wear's sharp features (the start of sliding moving with the
+    roughness) onto the grid's harmonics: on 600 points it turned the response to a 1.7 cm harmonic by
+    0.013 rad against 2400, and the fastest-growing harmonic grew 13 % slower; this one by 0.002 rad.
     Indices wrap around the bay.
     """
     K = np.shape(wear)[0]
     if K == 0:
         return np.zeros(N)
     t = np.asarray(offset, dtype=float) / h
-    j0 = np.floor(t)
-    frac = t - j0
-    idx = (np.asarray(k_idx)[:, None] + j0.astype(int)) % N
+    j0 = np.rint(t)
+    f = t - j0
+    idx = np.asarray(k_idx)[:, None] + j0.astype(int)
     w = np.asarray(wear, dtype=float)
-    return (np.bincount(idx.ravel(), weights=(w * (1.0 - frac)).ravel(), minlength=N)
-            + np.bincount(((idx + 1) % N).ravel(), weights=(w * frac).ravel(), minlength=N))
+    out = np.zeros(N)
+    for shift, weight in ((-1, 0.5 * (0.5 - f) ** 2), (0, 0.75 - f * f), (1, 0.5 * (0.5 + f) ** 2)):
+        out += np.bincount(((idx + shift) % N).ravel(), weights=(w * weight).ravel(), minlength=N)
+    return out
+
+
+def fastsim_point_values(spread, period, shortest) -> np.ndarray:
+    """The grid's point values of FASTSIM's wear, band-limited to wavelengths of ``shortest`` [m] and longer.
+
+    ``spread`` is the wear as :func:`_deposit_points` spreads it; its harmonic n of N is divided by that
+    spreading's transfer ``sinc^3(pi n / N)`` (at most 1.04 below the cut of Table 1's grid) and the
+    harmonics shorter than ``shortest`` are removed (:func:`low_pass`).
+    """
+    v = np.asarray(spread, dtype=float)
+    N = v.size
+    spec = np.fft.rfft(v)
+    n = np.arange(spec.size)
+    spec[n * shortest > period] = 0.0
+    spec /= np.sinc(n / N) ** 3
+    return np.fft.irfft(spec, n=N)
 
 
 # ------------------------------------------------------------- models -----
@@ -344,7 +365,7 @@ def _fastsim_wheel(params, F_w, roughness, xi, eta, phi, N, h, V, static_load):
         reach *= 1.5
     # the wear too: harmonics the contact does not see but the track does would close a loop through the
     # track's force alone (measured: the first harmonic under the cut grew by 12 dB in 500,000 passages)
-    return low_pass(wear, N * h, shortest)
+    return fastsim_point_values(wear, N * h, shortest)
 
 
 def low_pass(values, period, shortest) -> np.ndarray:

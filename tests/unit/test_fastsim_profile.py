@@ -131,6 +131,37 @@ def test_the_wears_response_to_a_short_wavelength_is_the_same_on_every_grid():
         assert abs(response(points) - fine) < 0.07 * abs(fine)
 
 
+def _linear_growth(points, harmonics):
+    """The largest linear growth rate [1 per passage] of the profile's harmonics ``harmonics`` (20 m/s, Table 1's
+    track and FASTSIM): the eigenvalues of ``-dw/dr``, the wear through the track's force and the contact, on
+    the harmonics' cosines and sines."""
+    from railrough.components.track.interaction import WheelTrackInteraction
+
+    p = PARAMS.replace(**{"operation.speed_m_s": V, "contact.model": "fastsim", "numerics.grid_points": points})
+    x = np.arange(points) * p.period_m / points
+    sim = WheelTrackInteraction(p)
+    force0 = np.clip(sim.solve(np.zeros(points)).force, 0.0, None)
+    w0 = passage_wear(p, force0, np.zeros(points), [1e-3], [0.0], [0.0])
+    columns = []
+    for phase in (0.0, -np.pi / 2):
+        for n in harmonics:
+            r = 1e-9 * np.cos(2 * np.pi * n * x / p.period_m + phase)
+            w = passage_wear(p, np.clip(sim.solve(r).force, 0.0, None), r, [1e-3], [0.0], [0.0])
+            spec = np.fft.rfft(w - w0)[harmonics] * 2 / points / 1e-9
+            columns.append(np.concatenate([spec.real, -spec.imag]))
+    return float(np.linalg.eigvals(-np.array(columns).T).real.max())
+
+
+def test_the_fastest_growing_harmonics_grow_alike_on_600_and_2400_points():
+    # 1.4-2.3 cm at 20 m/s: the track's force couples each harmonic to its neighbours one and two bay
+    # harmonics away, and these grow by about 10 dB per 10^6 passages.  The rail cell's mean (a hat) folded
+    # the moving start of sliding onto them: 600 points grew 12 % slower than 2400
+    harmonics = np.arange(26, 44)
+    fine = _linear_growth(2400, harmonics)
+    assert 8.0 < fine * 1e6 * 20 / np.log(10) < 12.0
+    assert _linear_growth(600, harmonics) == pytest.approx(fine, rel=0.05)
+
+
 def test_a_sloping_rail_moves_the_patch_by_R_times_the_slope_and_leaves_its_work_alone():
     slope = 3e-4
     flat = _solve(XX**2 / (2 * R), 1e-3, 2e-4, 0.4)
