@@ -13,16 +13,24 @@
    unit roughness) on 600, 900 and 1200 points, in partial slip (xi = 1e-3) and in full slip (2e-2).
 5. FASTSIM's own response ``Re T_n`` below its patch length, where its wear is cut (the cut lifted
    here): 20, 12, 6, 4, 3 and 2 mm on 600 and 1200 points, xi = 1e-3 (positive: worn away).
+6. The linear growth of the profile through the track's force and the contact (harmonics 26-43 of the bay,
+   2.3-1.4 cm, at 20 m/s: ``tests/reference/linear_growth.py``) on 600, 1200 and 2400 points: the fastest
+   mode's rate in dB per 10^6 passages.
 
     python benchmarks/fastsim_profile.py
 """
 
 from __future__ import annotations
 
+import sys
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "reference"))
+from linear_growth import linear_growth  # noqa: E402  (the tests' reference method)
 
 #: the ISO 3095 limit [dB re 1 um] at 20, 10, 4, 2 cm (shared/reference/iso3095_limit.csv)
 ISO = {0.20: 11.0, 0.10: 4.9, 0.04: -3.2, 0.02: -6.2}
@@ -145,6 +153,11 @@ def main() -> int:
                                                for lam in (0.02, 0.012, 0.006, 0.004, 0.003, 0.002)))
     finally:
         wear_module.FASTSIM_SHORTEST_HALF_LENGTHS = cut
+
+    print("\n6. linear growth of harmonics 26-43 (2.3-1.4 cm) at 20 m/s, xi = 0.001, the fastest mode")
+    for points in (600, 1200, 2400):
+        rate = linear_growth(params.replace(**{"numerics.grid_points": points}), np.arange(26, 44))[0]
+        print(f"   {points}: {rate.real * 1e6 * 20 / np.log(10):+.2f} dB per 10^6 passages")
     return 0
 
 

@@ -12,6 +12,8 @@ from railrough.components.contact.fastsim import fastsim
 from railrough.components.contact.fastsim_profile import approach, foundation, profile_fastsim
 from railrough.components.contact.wear import passage_wear
 
+from linear_growth import linear_growth
+
 PARAMS = load_parameters()
 EL = elastic_from_params(PARAMS)
 R = PARAMS.wheel.radius_m
@@ -132,24 +134,8 @@ def test_the_wears_response_to_a_short_wavelength_is_the_same_on_every_grid():
 
 
 def _linear_growth(points, harmonics):
-    """The largest linear growth rate [1 per passage] of the profile's harmonics ``harmonics`` (20 m/s, Table 1's
-    track and FASTSIM): the eigenvalues of ``-dw/dr``, the wear through the track's force and the contact, on
-    the harmonics' cosines and sines."""
-    from railrough.components.track.interaction import WheelTrackInteraction
-
     p = PARAMS.replace(**{"operation.speed_m_s": V, "contact.model": "fastsim", "numerics.grid_points": points})
-    x = np.arange(points) * p.period_m / points
-    sim = WheelTrackInteraction(p)
-    force0 = np.clip(sim.solve(np.zeros(points)).force, 0.0, None)
-    w0 = passage_wear(p, force0, np.zeros(points), [1e-3], [0.0], [0.0])
-    columns = []
-    for phase in (0.0, -np.pi / 2):
-        for n in harmonics:
-            r = 1e-9 * np.cos(2 * np.pi * n * x / p.period_m + phase)
-            w = passage_wear(p, np.clip(sim.solve(r).force, 0.0, None), r, [1e-3], [0.0], [0.0])
-            spec = np.fft.rfft(w - w0)[harmonics] * 2 / points / 1e-9
-            columns.append(np.concatenate([spec.real, -spec.imag]))
-    return float(np.linalg.eigvals(-np.array(columns).T).real.max())
+    return float(linear_growth(p, harmonics)[0].real)
 
 
 def test_the_fastest_growing_harmonics_grow_alike_on_600_and_2400_points():
