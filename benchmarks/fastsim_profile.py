@@ -7,15 +7,15 @@
    written here again as the reference, 200 elements), on the smooth rail and on one harmonic at the
    ISO 3095 limit (its band's rms) at 20, 10, 4 and 2 cm: the means' ratio and the largest pointwise
    difference over the mean; then a 4 cm harmonic of 100 um, where no ellipse exists (1/R_eff < 0).
-2. The same wear against the elements per static half-length (20, 40, 80: the default 40).
+2. The same wear against the elements per static half-length (20, 40, 80, 120: the default 120).
 3. The cost of one passage (600 positions), FASTSIM on the profile against the ellipse.
 4. The wear's response to a harmonic of 0.1 um at 2 cm (constant force 100 kN, the harmonic's wear per
    unit roughness) on 600, 900 and 1200 points, in partial slip (xi = 1e-3) and in full slip (2e-2).
 5. FASTSIM's own response ``Re T_n`` below its patch length, where its wear is cut (the cut lifted
    here): 20, 12, 6, 4, 3 and 2 mm on 600 and 1200 points, xi = 1e-3 (positive: worn away).
 6. The linear growth of the profile through the track's force and the contact (harmonics 26-43 of the bay,
-   2.3-1.4 cm, at 20 m/s: ``tests/reference/linear_growth.py``) on 600, 1200 and 2400 points: the fastest
-   mode's rate in dB per 10^6 passages.
+   2.3-1.4 cm, at 20 m/s: ``tests/reference/linear_growth.py``) on 600, 1200 and 2400 points, and on 600
+   points with 40, 80, 160 and 320 elements per half-length: the fastest mode's rate in dB per 10^6 passages.
 
     python benchmarks/fastsim_profile.py
 """
@@ -90,21 +90,21 @@ def main() -> int:
             continue
         print(f"   {name:22s}  {wp.mean() / we.mean() - 1:+.4f}           {np.abs(wp - we).max() / we.mean():.4f}")
 
-    print("\n2. elements per static half-length (the mean wear against 160 elements, 4 cm at the ISO limit)")
+    print("\n2. elements per static half-length (the mean wear against 320 elements, 4 cm at the ISO limit)")
     r = cases[3][1]
     F = np.clip(sim.solve(r).force, 0.0, None)
     keep = wear_module.FASTSIM_POINTS_PER_HALF_LENGTH
     means = {}
     try:
-        for ppa in (20, 40, 80, 160):
+        for ppa in (20, 40, 80, 120, 320):
             wear_module.FASTSIM_POINTS_PER_HALF_LENGTH = ppa
             means[ppa] = passage_wear(params, F, r, *CREEPAGES, model="fastsim", speed=SPEED)
     finally:
         wear_module.FASTSIM_POINTS_PER_HALF_LENGTH = keep
-    for ppa in (20, 40, 80):
-        d = means[ppa] - means[160]
-        print(f"   {ppa:4d}: mean {means[ppa].mean() / means[160].mean() - 1:+.5f}, max |difference| / mean "
-              f"{np.abs(d).max() / means[160].mean():.5f}")
+    for ppa in (20, 40, 80, 120):
+        d = means[ppa] - means[320]
+        print(f"   {ppa:4d}: mean {means[ppa].mean() / means[320].mean() - 1:+.5f}, max |difference| / mean "
+              f"{np.abs(d).max() / means[320].mean():.5f}")
 
     print("\n3. cost of one passage (600 positions, best of 5)")
     def best(fn):
@@ -133,7 +133,7 @@ def main() -> int:
     for xi in (1e-3, 2e-2):
         print(f"   xi = {xi:g}: " + "; ".join(f"{points}: {response(points, xi)}" for points in (600, 900, 1200)))
     try:
-        for ppa, grids in ((40, (600,)), (80, (600,)), (160, (600, 1200)), (320, (600,))):
+        for ppa, grids in ((40, (600,)), (80, (600,)), (120, (600, 1200)), (160, (600,)), (320, (600,))):
             wear_module.FASTSIM_POINTS_PER_HALF_LENGTH = ppa
             print(f"   xi = 0.001, {ppa} elements per half-length: "
                   + "; ".join(f"{points}: {response(points, 1e-3)}" for points in grids))
@@ -155,9 +155,18 @@ def main() -> int:
         wear_module.FASTSIM_SHORTEST_HALF_LENGTHS = cut
 
     print("\n6. linear growth of harmonics 26-43 (2.3-1.4 cm) at 20 m/s, xi = 0.001, the fastest mode")
-    for points in (600, 1200, 2400):
+    def fastest(points):
         rate = linear_growth(params.replace(**{"numerics.grid_points": points}), np.arange(26, 44))[0]
-        print(f"   {points}: {rate.real * 1e6 * 20 / np.log(10):+.2f} dB per 10^6 passages")
+        return f"{rate.real * 1e6 * 20 / np.log(10):+.2f}"
+
+    print("   " + ", ".join(f"{points} points {fastest(points)}" for points in (600, 1200, 2400))
+          + f" dB per 10^6 passages ({keep} elements per half-length)")
+    try:
+        for ppa in (40, 80, 160, 320):
+            wear_module.FASTSIM_POINTS_PER_HALF_LENGTH = ppa
+            print(f"   {ppa} elements per half-length, 600 points: {fastest(600)}")
+    finally:
+        wear_module.FASTSIM_POINTS_PER_HALF_LENGTH = keep
     return 0
 
 

@@ -83,9 +83,10 @@ ALONG_MODELS = ("steady2d", "carter")
 
 #: sub-elements across the patch for the quasi-steady line integrals
 LINE_ELEMENTS = 200
-#: fastsim: elements per Hertz half-length of the static load along the centre line (the wear within
-#: 0.2 % of FASTSIM on the exact ellipse, tests/unit/test_contact_wear.py)
-FASTSIM_POINTS_PER_HALF_LENGTH = 40
+#: fastsim: elements per Hertz half-length of the static load along the centre line: the wear within 0.1 %
+#: of FASTSIM on the exact ellipse, and the linear growth of the fastest harmonics at 20 m/s within 1 % of
+#: that on 320 (40: 4 % under it; ``python benchmarks/fastsim_profile.py``, sections 2 and 6)
+FASTSIM_POINTS_PER_HALF_LENGTH = 120
 #: fastsim: half-width of the window that moves with the wheel, in Hertz half-lengths of the largest force
 #: (widened where the patch reaches its end)
 FASTSIM_WINDOW_HALF_LENGTHS = 1.4
