@@ -145,7 +145,7 @@ def test_the_fastest_growing_harmonics_grow_alike_on_600_and_2400_points():
     harmonics = np.arange(26, 44)
     fine = _linear_growth(2400, harmonics)
     assert 8.0 < fine * 1e6 * 20 / np.log(10) < 12.0
-    assert _linear_growth(600, harmonics) == pytest.approx(fine, rel=0.025)  # 1.9 % (its transfer kept: 3.6 %)
+    assert _linear_growth(600, harmonics) == pytest.approx(fine, rel=0.01)  # 0.01 % (its transfer kept: 1.8 %)
 
 
 def test_a_sloping_rail_moves_the_patch_by_R_times_the_slope_and_leaves_its_work_alone():
