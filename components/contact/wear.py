@@ -248,6 +248,32 @@ def _deposit(N, h, k_idx, half_length, elem_wear):
     return np.bincount(idx.ravel(), weights=contrib.ravel(), minlength=N)
 
 
+def _deposit_point_values(N, h, k_idx, half_length, elem_wear):
+    """As :func:`_deposit`, but the grid value is the point value at ``x_i``: the rail point ``x_k + j h``
+    receives the line wear over ``x' in [j h - h/2, j h + h/2]`` (one box).
+
+    The convention of the quasi-steady 2D contact (``steady2d``), in both its paths: the continuum's
+    work over each position's dwell and the panels' here.  Its grid convergence (the default's) is to be
+    taken to :func:`_deposit`'s kernel together with the continuum's (``docs/contact.md``).
+    """
+    K, n = elem_wear.shape
+    if K == 0:
+        return np.zeros(N)
+    J = int(math.ceil(float(half_length.max()) / h)) + 1
+    j = np.arange(-J, J + 1)
+    edges = (np.arange(-J, J + 2) - 0.5) * h
+    cum = np.concatenate([np.zeros((K, 1)), np.cumsum(elem_wear, axis=1)], axis=1)
+    a = half_length[:, None]
+    t = np.clip((edges[None, :] + a) / (2.0 * a) * n, 0.0, n)
+    i0 = np.minimum(np.floor(t).astype(int), n - 1)
+    frac = t - i0
+    c0 = np.take_along_axis(cum, i0, axis=1)
+    c1 = np.take_along_axis(cum, i0 + 1, axis=1)
+    contrib = np.diff(c0 + frac * (c1 - c0), axis=1)
+    idx = (k_idx[:, None] + j[None, :]) % N
+    return np.bincount(idx.ravel(), weights=contrib.ravel(), minlength=N)
+
+
 def _deposit_points(N, h, k_idx, offset, wear):
     """Spread wear done at points onto the periodic rail grid, as the grid's quadratic B-spline of it.
 
@@ -509,7 +535,7 @@ def _panel_wheel(params, F_w, k_idx, roughness, xi, N, h, static_load):
         done = np.setdiff1d(todo, np.concatenate(wider)) if wider else todo
         sel = np.searchsorted(todo, done)
         # the elements span [x_j, x_j+1], j = 0 .. n - 2
-        wear += _deposit(N, h, k_idx[done], np.full(done.size, half * dx), kr * elem[sel])
+        wear += _deposit_point_values(N, h, k_idx[done], np.full(done.size, half * dx), kr * elem[sel])
         todo = np.concatenate(wider) if wider else np.zeros(0, dtype=int)
         reach *= 1.5  # a profile that carries the patch far from the wheel: a wider window
     return wear, force
