@@ -31,7 +31,12 @@ above: the integral is convex and increasing in delta).  The tangential problem 
 (:mod:`railrough.components.contact.fastsim`), marched from the leading edge of
 a window that moves with the wheel, the traction bound ``mu p(x, 0)``; where
 the pressure is zero the traction is zero.  The wear is the frictional work
-per element (Eq. (1)-(2) of Sheng et al. 2006).
+per element (Eq. (1)-(2) of Sheng et al. 2006).  Each step of the march runs
+from one element's centre to the next; where sliding starts inside it (the
+trial traction and the bound, both linear between the centres, meet), it
+slides from that point and that traction on, and its work is placed in the
+middle of the part that slides: the work's place converges at second order
+in the element, where the element's centre would be half an element off.
 
 References
 ----------
