@@ -553,7 +553,20 @@ MUTANTS = (
            ("tests/unit/test_fastsim_profile.py",)),
     Mutant("FASTSIM's wear keeps its spreading's transfer", "components/contact/wear.py",
            "    spec /= np.sinc(n / N) ** 3", "    spec /= np.sinc(n / N) ** 0",
-           ("tests/unit/test_fastsim_profile.py",)),)
+           ("tests/unit/test_fastsim_profile.py",)),
+    Mutant("the kept patches are found by the profile and positions alone, not the loads", "components/contact/chebyshev2d.py",
+           "_key(slope.key, X, P, float(radius), float(e_star), nodes)", "_key(slope.key, X, float(radius), float(e_star), nodes)",
+           ("tests/unit/test_contact_chebyshev2d.py",)),
+    Mutant("the kept patches are found by the loads alone, not the positions", "components/contact/chebyshev2d.py",
+           "_key(slope.key, X, P, float(radius), float(e_star), nodes)", "_key(slope.key, P, float(radius), float(e_star), nodes)",
+           ("tests/unit/test_contact_chebyshev2d.py",)),
+    Mutant("a kept patch is handed out, not a copy", "components/contact/chebyshev2d.py",
+           "    c, w, a, ok = (v.copy() for v in _kept(", "    c, w, a, ok = (v for v in _kept(",
+           ("tests/unit/test_contact_chebyshev2d.py",)),
+    Mutant("the kept profiles are found by the period alone", "components/contact/chebyshev2d.py",
+           "    return _kept(_slopes, _key(r, float(period)), lambda: ProfileSlope(r, period))",
+           "    return _kept(_slopes, _key(float(period)), lambda: ProfileSlope(r, period))",
+           ("tests/unit/test_contact_chebyshev2d.py",)),)
 
 
 def _copy(dest: Path) -> None:

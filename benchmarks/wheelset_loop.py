@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from railrough.components.config.scenario import load_parameters
+from railrough.components.contact.chebyshev2d import forget_reused
 from railrough.components.contact.wear import passage_wear
 from railrough.components.roughness import band_of_harmonics, iso3095_limit_for_bands, random_profile
 from railrough.components.track.interaction import WheelTrackInteraction
@@ -52,8 +53,10 @@ def _check() -> None:
 
 
 def _best(fn, repeat: int):
+    """The best time of ``repeat`` calls, each on a contact that has kept nothing (a block's first call)."""
     times, out = [], None
     for _ in range(repeat):
+        forget_reused()
         t0 = time.perf_counter()
         out = fn()
         times.append(time.perf_counter() - t0)

@@ -47,11 +47,13 @@ N.I. Muskhelishvili, *Singular integral equations*, 1953, section 88.
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
 from dataclasses import dataclass, fields
 
 import numpy as np
 
-__all__ = ["ProfileSlope", "Patches", "contacts"]
+__all__ = ["ProfileSlope", "Patches", "contacts", "profile_slope", "forget_reused"]
 
 #: Gauss-Chebyshev nodes of the patch's and the adhesion zone's expansions
 NODES = 32
@@ -59,6 +61,43 @@ NODES = 32
 ITERATIONS = 30
 #: points on each side of the patch where the deformed gap must stay open
 GAP_CHECKS = 16
+#: profiles and patches kept for the next call on the same profile and loads (a wheelset's loop solves the
+#: contact of one passage again for each of its creepages; the normal contact does not depend on them)
+REUSED = 4
+
+_slopes: OrderedDict = OrderedDict()
+_patches: OrderedDict = OrderedDict()
+
+
+def _key(*parts) -> bytes:
+    digest = hashlib.sha1()
+    for part in parts:
+        digest.update(np.ascontiguousarray(part).tobytes() if isinstance(part, np.ndarray) else repr(part).encode())
+    return digest.digest()
+
+
+def _kept(store: OrderedDict, key: bytes, make):
+    """``store[key]``, made by ``make()`` if absent; the store keeps the :data:`REUSED` last used."""
+    if key in store:
+        store.move_to_end(key)
+        return store[key]
+    value = store[key] = make()
+    if len(store) > REUSED:
+        store.popitem(last=False)
+    return value
+
+
+def forget_reused() -> None:
+    """Empty the profiles and patches kept for reuse (a benchmark timing a first call)."""
+    _slopes.clear()
+    _patches.clear()
+
+
+def profile_slope(roughness, period: float) -> "ProfileSlope":
+    """The :class:`ProfileSlope` of ``roughness``: the same object for the same profile and period while it is
+    among the :data:`REUSED` last asked for (the tables are read only)."""
+    r = np.asarray(roughness, dtype=float)
+    return _kept(_slopes, _key(r, float(period)), lambda: ProfileSlope(r, period))
 
 
 class ProfileSlope:
@@ -79,6 +118,7 @@ class ProfileSlope:
         kk[: spec.size] = k
         self.h = period / M
         self.period = float(period)
+        self.key = _key(r, float(period), oversample)
         self.d1 = np.fft.irfft(1j * kk * full, n=M) * oversample
         self.d2 = np.fft.irfft(-(kk ** 2) * full, n=M) * oversample
         # Keys' cubic convolution (a = -1/2, exact for cubics) on each interval [x_i, x_i+1] as a polynomial
@@ -251,45 +291,8 @@ def contacts(slope: ProfileSlope, wheel_x, force_per_width, radius: float, e_sta
     def h0_slope(xr):  # xr relative to the wheel, (K, m)
         return xr / radius - slope.slope(X[:, None] + xr)
 
-    # --- the patch: a_0 = 0, pi E* w a_1 / 4 = P (Newton on c, w; the rows not yet settled) ---
-    c = np.zeros(K)
-    w = np.sqrt(4.0 * P * radius / (np.pi * e_star))
-    ok = np.ones(K, dtype=bool)
-    rows = np.arange(K)
-    s = np.pi * e_star / 4.0
-    for _ in range(ITERATIONS):
-        cr, wr = c[rows], w[rows]
-        xr = cr[:, None] + wr[:, None] * t[None, :]
-        d1, d2 = slope.both(X[rows, None] + xr)
-        g1, g2 = xr / radius - d1, 1.0 / radius - d2
-        a0 = g1.mean(axis=1)
-        a1 = (g1 * t).mean(axis=1) * 2.0
-        J11, J12 = g2.mean(axis=1), (g2 * t).mean(axis=1)
-        J21, J22 = s * wr * 2.0 * (g2 * t).mean(axis=1), s * (a1 + wr * 2.0 * (g2 * t * t).mean(axis=1))
-        F2 = s * wr * a1 - P[rows]
-        det = J11 * J22 - J12 * J21
-        with np.errstate(divide="ignore", invalid="ignore"):
-            dc = (a0 * J22 - F2 * J12) / det
-            dw = (J11 * F2 - J21 * a0) / det
-        bad = ~np.isfinite(dc) | ~np.isfinite(dw)
-        dc, dw = np.where(bad, 0.0, dc), np.where(bad, 0.0, dw)
-        # damped: the half-length stays positive, the centre moves at most half of it
-        clipped = (np.abs(dw) > 0.5 * wr) | (np.abs(dc) > 0.5 * wr)
-        dw = np.clip(dw, -0.5 * wr, 0.5 * wr)
-        dc = np.clip(dc, -0.5 * wr, 0.5 * wr)
-        c[rows], w[rows] = cr - dc, wr - dw
-        ok[rows[bad]] = False
-        settled = bad | ((np.abs(dc) < 1e-11 * wr) & (np.abs(dw) < 1e-11 * wr) & ~clipped)
-        rows = rows[~settled]
-        if rows.size == 0:
-            break
-    ok[rows] = False  # no single patch: its Newton iteration does not settle
-    xr = c[:, None] + w[:, None] * t[None, :]
-    a = _coefficients(h0_slope(xr), Tk)
-    # the pressure at the nodes and the gap beyond the edges
-    p_nodes = 0.5 * e_star * _pressure_series(a, t)
-    ok &= np.all(p_nodes >= -1e-9 * np.abs(p_nodes).max(axis=1, keepdims=True), axis=1)
-    ok &= _gap_open(a, c, w, h0_slope)
+    c, w, a, ok = (v.copy() for v in _kept(_patches, _key(slope.key, X, P, float(radius), float(e_star), nodes),
+                                           lambda: _normal(slope, X, P, radius, e_star, nodes)))
 
     # --- the adhesion zone [e, b2]: a'_0 = |xi| / mu ---
     b1, b2 = c - w, c + w
@@ -337,6 +340,58 @@ def contacts(slope: ProfileSlope, wheel_x, force_per_width, radius: float, e_sta
         ok &= ~rolling | np.all(s * np.sign(xi)[:, None] >= -1e-6 * np.abs(xi)[:, None], axis=1)
     return Patches(ok, c, w, Fx, e, full, a, a_st, cc, ww, xi.copy(), sigma, float(mu), float(e_star),
                    X, slope, float(radius))
+
+
+def _normal(slope: ProfileSlope, X, P, radius: float, e_star: float, nodes: int):
+    """The patch of each position without the creepage: its centre ``c`` and half-length ``w`` about the wheel,
+    the pressure's Chebyshev coefficients ``a`` and whether one patch holds (``ok``), as :func:`contacts`."""
+    K = X.size
+    t, Tk = _nodes(nodes)
+
+    def h0_slope(xr):  # xr relative to the wheel, (K, m)
+        return xr / radius - slope.slope(X[:, None] + xr)
+
+    # --- the patch: a_0 = 0, pi E* w a_1 / 4 = P (Newton on c, w; the rows not yet settled) ---
+    c = np.zeros(K)
+    w = np.sqrt(4.0 * P * radius / (np.pi * e_star))
+    ok = np.ones(K, dtype=bool)
+    rows = np.arange(K)
+    s = np.pi * e_star / 4.0
+    for _ in range(ITERATIONS):
+        cr, wr = c[rows], w[rows]
+        xr = cr[:, None] + wr[:, None] * t[None, :]
+        d1, d2 = slope.both(X[rows, None] + xr)
+        g1, g2 = xr / radius - d1, 1.0 / radius - d2
+        a0 = g1.mean(axis=1)
+        a1 = (g1 * t).mean(axis=1) * 2.0
+        J11, J12 = g2.mean(axis=1), (g2 * t).mean(axis=1)
+        J21, J22 = s * wr * 2.0 * (g2 * t).mean(axis=1), s * (a1 + wr * 2.0 * (g2 * t * t).mean(axis=1))
+        F2 = s * wr * a1 - P[rows]
+        det = J11 * J22 - J12 * J21
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dc = (a0 * J22 - F2 * J12) / det
+            dw = (J11 * F2 - J21 * a0) / det
+        bad = ~np.isfinite(dc) | ~np.isfinite(dw)
+        dc, dw = np.where(bad, 0.0, dc), np.where(bad, 0.0, dw)
+        # damped: the half-length stays positive, the centre moves at most half of it
+        clipped = (np.abs(dw) > 0.5 * wr) | (np.abs(dc) > 0.5 * wr)
+        dw = np.clip(dw, -0.5 * wr, 0.5 * wr)
+        dc = np.clip(dc, -0.5 * wr, 0.5 * wr)
+        c[rows], w[rows] = cr - dc, wr - dw
+        ok[rows[bad]] = False
+        settled = bad | ((np.abs(dc) < 1e-11 * wr) & (np.abs(dw) < 1e-11 * wr) & ~clipped)
+        rows = rows[~settled]
+        if rows.size == 0:
+            break
+    ok[rows] = False  # no single patch: its Newton iteration does not settle
+    xr = c[:, None] + w[:, None] * t[None, :]
+    a = _coefficients(h0_slope(xr), Tk)
+    # the pressure at the nodes and the gap beyond the edges
+    p_nodes = 0.5 * e_star * _pressure_series(a, t)
+    ok &= np.all(p_nodes >= -1e-9 * np.abs(p_nodes).max(axis=1, keepdims=True), axis=1)
+    ok &= _gap_open(a, c, w, h0_slope)
+
+    return c, w, a, ok
 
 
 def _slip(creepage, sigma, mu, xr, h0s, a_st, cc, ww, full):

@@ -55,7 +55,7 @@ from .fastsim import fastsim
 from .fastsim_profile import profile_fastsim
 from .hertz import hertz_ellipse, hertz_line, patch_curvature
 from .nonhertz import line_contact
-from .chebyshev2d import ProfileSlope
+from .chebyshev2d import ProfileSlope, profile_slope
 from .chebyshev2d import contacts as chebyshev_contacts
 from .steady2d import WindowOverflow, steady_contacts
 from .transient2d import rolling_2d
@@ -454,7 +454,7 @@ def _steady_wheel(params, F_w, roughness, xi, N, h, static_load, wear_too=True):
     R = params.wheel.radius_m
     mu = params.contact.friction_coefficient
     kr = params.contact.wear_constant_kg_N_m / params.rail.density_kg_m3
-    slope = ProfileSlope(roughness, N * h)
+    slope = profile_slope(roughness, N * h)
     # STEADY_POSITIONS wheel positions per grid cell, each dwelling on its share d = h / J of the cell
     # (the midpoint rule in the wheel's position), with the force of the cell's grid point.  The rail
     # point x_k + j h receives the work of the patch between x_k + j h - position -+ d / 2.

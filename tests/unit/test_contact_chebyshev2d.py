@@ -137,3 +137,33 @@ def test_the_profile_slope_is_the_trigonometric_interpolants():
     assert np.abs(slope.slope(x) - exact).max() < 1e-3 * np.abs(exact).max()
     curv = -1e-6 * k1 ** 2 * np.cos(k1 * x + 0.3) - 0.4e-6 * k2 ** 2 * np.sin(k2 * x)
     assert np.abs(slope.curvature(x) - curv).max() < 3e-3 * np.abs(curv).max()
+
+
+def _patch_fields(res):
+    return [res.ok, res.centre, res.half_length, res.force_per_width, res.stick_start, res.a, res.a_stick]
+
+
+def test_a_contact_solved_again_on_the_same_profile_and_loads_reuses_only_what_they_fix():
+    # a wheelset's loop solves one passage's contact for each of its creepages: the normal contact is kept,
+    # and what comes out is what a contact that has kept nothing gives, to the bit
+    rng = np.random.default_rng(4)
+    r = 2e-6 * np.cos(2 * np.pi * 13 * X / L + 0.3) + 1e-7 * rng.standard_normal(N)
+    x = np.arange(N) * L / N + 0.13 * L / N
+    P1 = 1e5 / PARAMS.contact.width_m * (1 + 0.1 * np.sin(2 * np.pi * X / L))
+    P2 = P1 * (1 + 0.05 * np.cos(2 * np.pi * 3 * X / L))
+
+    def solve(profile, positions, P, xi):
+        return c2.contacts(c2.profile_slope(profile, L), positions, P, R, E, xi, MU)
+
+    c2.forget_reused()
+    solve(r, x, P1, 1e-3)
+    for profile, positions, P, xi in ((r, x, P1, 2.7e-3), (r, x, P2, 1e-3), (r, x + 0.2 * L / N, P1, 1e-3),
+                                      (r + 1e-7 * np.sin(2 * np.pi * 40 * X / L), x, P1, 1e-3)):
+        again = solve(profile, positions, P, xi)
+        c2.forget_reused()
+        fresh = solve(profile, positions, P, xi)
+        assert all(np.array_equal(u, v) for u, v in zip(_patch_fields(again), _patch_fields(fresh)))
+        solve(r, x, P1, 1e-3)  # kept again for the next case
+    kept = solve(r, x, P1, 1e-3)
+    kept.ok[:] = False  # a caller's change of what it got changes nothing kept
+    assert solve(r, x, P1, 1e-3).ok.any()
