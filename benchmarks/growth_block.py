@@ -46,6 +46,7 @@ def main(argv=None) -> int:
     p.add_argument("--points", type=int, default=600)
     args = p.parse_args(argv)
     from railrough.components.config.scenario import load_parameters
+    from railrough.components.contact.chebyshev2d import forget_reused
     from railrough.components.contact.wear import passage_wear, wear_relaxation
     from railrough.components.roughness import integrate_block
     from railrough.components.track.interaction import WheelTrackInteraction
@@ -63,6 +64,7 @@ def main(argv=None) -> int:
         for model in ("carter", "steady2d"):
             times = []
             for _ in range(args.repeat):
+                forget_reused()  # a block's contact meets a new profile: nothing kept
                 t = time.perf_counter()
                 F = np.maximum(sim.solve(r).force, 0.0)
                 try:
