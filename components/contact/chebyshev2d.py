@@ -280,7 +280,9 @@ def contacts(slope: ProfileSlope, wheel_x, force_per_width, radius: float, e_sta
     """The patch and steady rolling contact of the wheel at each position ``wheel_x`` (K,) [m].
 
     ``force_per_width`` (K,) [N/m] > 0; ``radius`` the wheel's [m]; the profile is ``slope``'s;
-    ``creepage`` one longitudinal creepage for every position, or one per position (K,).
+    ``creepage`` one longitudinal creepage for every position, or one per position (K,).  The normal
+    contact, which the creepage does not change, is taken from the :data:`REUSED` last solved where the
+    profile, positions and loads are the same (a copy: the result is a fresh solution's to the bit).
     """
     X = np.asarray(wheel_x, dtype=float)
     P = np.asarray(force_per_width, dtype=float)

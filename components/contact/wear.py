@@ -207,6 +207,16 @@ def _hertz_positions(params, F_w, kappa, model):
 
 # ------------------------------------------------------------ deposit -----
 
+def _cumulative_at(elem_wear, t):
+    """The wear's cumulative sum over the elements (K, n + 1, from the trailing edge) and, at the element
+    coordinates ``t`` (K, M; clipped to [0, n]), the element each lies in, the fraction of it, and the
+    cumulative sum at that element's two edges."""
+    n = elem_wear.shape[1]
+    cum = np.concatenate([np.zeros((elem_wear.shape[0], 1)), np.cumsum(elem_wear, axis=1)], axis=1)
+    i0 = np.minimum(np.floor(t).astype(int), n - 1)
+    return cum, i0, t - i0, np.take_along_axis(cum, i0, axis=1), np.take_along_axis(cum, i0 + 1, axis=1)
+
+
 def _deposit(N, h, k_idx, half_length, elem_wear):
     """Spread per-position line wear onto the periodic rail grid, as the rail cells' means.
 
@@ -229,17 +239,12 @@ def _deposit(N, h, k_idx, half_length, elem_wear):
     J = int(math.ceil(float(half_length.max()) / h)) + 1
     j = np.arange(-J, J + 1)
     points = np.arange(-J - 1, J + 2) * h
-    cum = np.concatenate([np.zeros((K, 1)), np.cumsum(elem_wear, axis=1)], axis=1)
     a = half_length[:, None]
     width = 2.0 * a / n
+    t = (points[None, :] + a) / width
+    cum, i0, frac, c0, c1 = _cumulative_at(elem_wear, np.clip(t, 0.0, n))
     # the second antiderivative at the element edges, then at the grid's points (linear past the patch)
     second = np.concatenate([np.zeros((K, 1)), np.cumsum(0.5 * (cum[:, :-1] + cum[:, 1:]), axis=1)], axis=1) * width
-    t = (points[None, :] + a) / width
-    inside = np.clip(t, 0.0, n)
-    i0 = np.minimum(np.floor(inside).astype(int), n - 1)
-    frac = inside - i0
-    c0 = np.take_along_axis(cum, i0, axis=1)
-    c1 = np.take_along_axis(cum, i0 + 1, axis=1)
     at = (np.take_along_axis(second, i0, axis=1) + width * (frac * c0 + 0.5 * frac**2 * (c1 - c0))
           + np.clip(t - n, 0.0, None) * width * cum[:, -1:])
     # (the work is never negative, nor is its hat's share: what the differences leave below 0 is round-off)
@@ -253,8 +258,9 @@ def _deposit_point_values(N, h, k_idx, half_length, elem_wear):
     receives the line wear over ``x' in [j h - h/2, j h + h/2]`` (one box).
 
     The convention of the quasi-steady 2D contact (``steady2d``), in both its paths: the continuum's
-    work over each position's dwell and the panels' here.  Its grid convergence (the default's) is to be
-    taken to :func:`_deposit`'s kernel together with the continuum's (``docs/contact.md``).
+    work over each position's dwell and the panels' here, kept so that the default's figures are those
+    measured.  What makes the default's growth depend on the grid is elsewhere: both positions of a cell
+    take the force of the cell's grid point (``docs/contact.md``, "Wear").
     """
     K, n = elem_wear.shape
     if K == 0:
@@ -262,13 +268,8 @@ def _deposit_point_values(N, h, k_idx, half_length, elem_wear):
     J = int(math.ceil(float(half_length.max()) / h)) + 1
     j = np.arange(-J, J + 1)
     edges = (np.arange(-J, J + 2) - 0.5) * h
-    cum = np.concatenate([np.zeros((K, 1)), np.cumsum(elem_wear, axis=1)], axis=1)
     a = half_length[:, None]
-    t = np.clip((edges[None, :] + a) / (2.0 * a) * n, 0.0, n)
-    i0 = np.minimum(np.floor(t).astype(int), n - 1)
-    frac = t - i0
-    c0 = np.take_along_axis(cum, i0, axis=1)
-    c1 = np.take_along_axis(cum, i0 + 1, axis=1)
+    _, _, frac, c0, c1 = _cumulative_at(elem_wear, np.clip((edges[None, :] + a) / (2.0 * a) * n, 0.0, n))
     contrib = np.diff(c0 + frac * (c1 - c0), axis=1)
     idx = (k_idx[:, None] + j[None, :]) % N
     return np.bincount(idx.ravel(), weights=contrib.ravel(), minlength=N)
@@ -285,7 +286,7 @@ def _deposit_points(N, h, k_idx, offset, wear):
     alone) puts a point's wear on one grid point, its place lost by up to h/2; the hat (the rail cell's
     mean) keeps the place but folds the wear's sharp features (the start of sliding moving with the
     roughness) onto the grid's harmonics: on 600 points it turned the response to a 1.7 cm harmonic by
-    0.013 rad against 2400, and the fastest-growing harmonic grew 13 % slower; this one by 0.002 rad.
+    0.013 rad against 2400, and the fastest-growing harmonics grew 12 % slower; this one by 0.002 rad.
     Indices wrap around the bay.
     """
     K = np.shape(wear)[0]
